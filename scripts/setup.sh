@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Idempotent set-up for a fresh Debian 12 machine: installs only the Debian packages that are
+# missing, then extracts the test models from libcgal-demo into data/ (git-ignored).
+# Usage: scripts/setup.sh            (packages + data)
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libcgal-dev libcgal-demo libgmp-dev libmpfr-dev libboost-dev
+  libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev
+  libpolyclipping-dev lib3mf-dev libzip-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  sudo_cmd=()
+  if [ "$(id -u)" != 0 ]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# Test models (never committed): data/meshes/*.off from libcgal-demo's data.tar.gz.
+data_dir="$here/data"
+archive=/usr/share/doc/libcgal-dev/data.tar.gz
+if [ ! -f "$data_dir/meshes/bunny00.off" ]; then
+  if [ ! -f "$archive" ]; then
+    echo "setup: $archive not found (is libcgal-demo installed?)" >&2
+    exit 2
+  fi
+  mkdir -p "$data_dir"
+  tar -xzf "$archive" -C "$data_dir" --strip-components=1 data/meshes
+  echo "setup: extracted $(ls "$data_dir/meshes" | wc -l) meshes into $data_dir/meshes" >&2
+fi

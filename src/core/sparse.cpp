@@ -1,0 +1,64 @@
+#include "core/sparse.h"
+
+#include <dlfcn.h>
+
+#include <Eigen/CholmodSupport>
+
+#include "core/error.h"
+
+namespace fabkit {
+
+struct SparseCholesky::Impl {
+  Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> llt;
+  int n = 0;
+};
+
+SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {}
+SparseCholesky::~SparseCholesky() = default;
+SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
+SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
+
+SparseCholesky::SparseCholesky(const SparseMatrix& a) : SparseCholesky() { factor(a); }
+
+void SparseCholesky::factor(const SparseMatrix& a) {
+  FABKIT_ASSERT(a.rows() == a.cols(), "matrix must be square");
+  impl_->llt.setMode(Eigen::CholmodAuto);  // supernodal when the fill makes it worthwhile
+  impl_->llt.compute(a);
+  if (impl_->llt.info() != Eigen::Success)
+    throw InternalError("sparse Cholesky failed: matrix is not positive definite");
+  impl_->n = static_cast<int>(a.rows());
+}
+
+Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
+  FABKIT_ASSERT(factored() && b.size() == impl_->n, "solve before factor or size mismatch");
+  Eigen::VectorXd x = impl_->llt.solve(b);
+  return x;
+}
+
+Eigen::MatrixXd SparseCholesky::solve(const Eigen::MatrixXd& b) const {
+  FABKIT_ASSERT(factored() && b.rows() == impl_->n, "solve before factor or size mismatch");
+  Eigen::MatrixXd x = impl_->llt.solve(b);
+  return x;
+}
+
+int SparseCholesky::rows() const { return impl_->n; }
+bool SparseCholesky::factored() const { return impl_->n > 0; }
+
+std::string blas_description() {
+  // OpenBLAS exports openblas_get_config(); the reference BLAS has no such symbol.
+  using ConfigFn = char* (*)();
+  if (auto fn = reinterpret_cast<ConfigFn>(dlsym(RTLD_DEFAULT, "openblas_get_config"))) {
+    std::string s = "OpenBLAS ";
+    s += fn();
+    using CoreFn = char* (*)();
+    if (auto core = reinterpret_cast<CoreFn>(dlsym(RTLD_DEFAULT, "openblas_get_corename"))) {
+      s += " core=";
+      s += core();
+    }
+    return s;
+  }
+  if (dlsym(RTLD_DEFAULT, "MKL_Get_Version")) return "Intel MKL";
+  return "reference BLAS (or unknown)";
+}
+
+}  // namespace fabkit

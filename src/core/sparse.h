@@ -1,0 +1,43 @@
+// Sparse symmetric positive-definite solves over CHOLMOD, behind one small interface that every
+// pipeline reuses: factor once, solve many right-hand sides (geometry-central's
+// PositiveDefiniteSolver shape).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+
+namespace fabkit {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;  // column-major, int indices
+
+class SparseCholesky {
+ public:
+  SparseCholesky();
+  ~SparseCholesky();
+  SparseCholesky(SparseCholesky&&) noexcept;
+  SparseCholesky& operator=(SparseCholesky&&) noexcept;
+
+  //! Factors the symmetric matrix A (only its lower triangle is read).
+  //! Throws InternalError if A is not positive definite.
+  explicit SparseCholesky(const SparseMatrix& a);
+  void factor(const SparseMatrix& a);
+
+  //! x = A^-1 b for one or several right-hand sides (#rows x k).
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
+
+  int rows() const;
+  bool factored() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+//! Which BLAS the process runs CHOLMOD with, e.g. "OpenBLAS 0.3.21 ... Haswell" or
+//! "reference BLAS" (benchmarks record this, since supernodal speed depends on it).
+std::string blas_description();
+
+}  // namespace fabkit
