@@ -8,7 +8,7 @@ function(fabkit_core_part name)
                                              FABKIT_GIT_COMMIT="${FABKIT_GIT_COMMIT}")
 endfunction()
 
-fabkit_core_part(fabkit_core_base mesh.cpp shapes.cpp sparse.cpp units.cpp report.cpp)
+fabkit_core_part(fabkit_core_base mesh.cpp shapes.cpp sparse.cpp units.cpp report.cpp output.cpp)
 target_link_libraries(fabkit_core_base PRIVATE CHOLMOD::CHOLMOD nlohmann_json::nlohmann_json fmt::fmt ${CMAKE_DL_LIBS})
 
 fabkit_core_part(fabkit_core_io io/mesh_io.cpp io/export_3mf.cpp io/export_glb.cpp)

@@ -23,6 +23,9 @@ SparseCholesky::SparseCholesky(const SparseMatrix& a) : SparseCholesky() { facto
 void SparseCholesky::factor(const SparseMatrix& a) {
   FABKIT_ASSERT(a.rows() == a.cols(), "matrix must be square");
   impl_->llt.setMode(Eigen::CholmodAuto);  // supernodal when the fill makes it worthwhile
+  // LL' also in simplicial mode, so an indefinite matrix is reported instead of silently
+  // factored as LDL' with negative pivots.
+  impl_->llt.cholmod().final_ll = 1;
   impl_->llt.compute(a);
   if (impl_->llt.info() != Eigen::Success)
     throw InternalError("sparse Cholesky failed: matrix is not positive definite");

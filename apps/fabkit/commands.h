@@ -1,0 +1,27 @@
+// Subcommands of the fabkit CLI. Each add_*_command registers its options on `app` and sets
+// `action` to the function main() runs after parsing; the CLI only parses options, calls the
+// library, and lets exceptions reach main() where they become exit codes.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace fabkit::cli {
+
+struct GlobalOptions {
+  bool quiet = false;
+  int argc = 0;
+  const char* const* argv = nullptr;
+};
+
+using Action = std::function<int()>;
+
+void add_info_command(CLI::App& app, const GlobalOptions& global, Action& action);
+void add_repair_command(CLI::App& app, const GlobalOptions& global, Action& action);
+void add_demo_command(CLI::App& app, const GlobalOptions& global, Action& action);
+
+//! Checks an option value like "400mm" and returns millimetres (InputError otherwise).
+double length_option(const std::string& text, const std::string& name);
+
+}  // namespace fabkit::cli

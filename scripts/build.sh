@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Configure and build fabkit (Release, ccache, Ninja). Usage: scripts/build.sh [BUILD_DIR] [cmake args...]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-"$here/build"}
+shift || true
+jobs=${FABKIT_JOBS:-$(nproc)}
+export CCACHE_DIR=${CCACHE_DIR:-"$HOME/.cache/ccache"}
+cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake --build "$build" -j "$jobs"

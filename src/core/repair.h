@@ -1,0 +1,66 @@
+// Repair of real-world meshes (holes, debris, non-manifold bits, self-intersections) into a
+// closed, manifold, self-intersection-free, outward-oriented surface. One function every
+// pipeline calls through prepare_input(); `fabkit repair` exposes it directly.
+#pragma once
+
+#include <string>
+
+#include "core/mesh.h"
+#include "core/report.h"
+#include "core/validate.h"
+
+namespace fabkit {
+
+enum class RepairMode { kAuto, kOff };
+//! Parses "auto" / "off"; throws InputError otherwise.
+RepairMode parse_repair_mode(const std::string& text);
+
+struct RepairOptions {
+  //! Components with less than this fraction of the total area are dropped as debris.
+  double min_component_area_fraction = 1e-3;
+  //! Alpha wrapping (the last resort) uses alpha = this × bbox diagonal ...
+  double wrap_alpha_fraction = 1.0 / 300.0;
+  //! ... and offset = this × bbox diagonal.
+  double wrap_offset_fraction = 1.0 / 3000.0;
+  //! Hausdorff samples per unit area are chosen so about this many points are taken per mesh.
+  int hausdorff_samples = 200000;
+};
+
+struct RepairSummary {
+  MeshInfo before;
+  MeshInfo after;
+  int merged_vertices = 0;
+  int removed_faces = 0;            //!< degenerate or duplicated polygons
+  int removed_components = 0;
+  int split_non_manifold_vertices = 0;
+  int holes_filled = 0;
+  int holes_unfilled = 0;
+  bool self_intersections_removed_locally = false;
+  bool alpha_wrapped = false;       //!< the whole surface was replaced by an alpha wrap
+  double hausdorff_mm = 0.0;        //!< symmetric, sampled, between input and result
+  double hausdorff_over_diagonal = 0.0;
+  std::vector<std::string> actions; //!< human-readable, in order
+
+  bool changed() const { return !actions.empty(); }
+};
+
+struct RepairResult {
+  Mesh mesh;
+  RepairSummary summary;
+};
+
+//! Repairs `mesh`. The result is clean (MeshInfo::clean()) or InfeasibleError is thrown.
+RepairResult repair_mesh(const Mesh& mesh, const RepairOptions& options = {});
+
+Json to_json(const RepairSummary& summary);
+
+//! What a pipeline calls on its input: returns the mesh unchanged if it is already clean; with
+//! kAuto repairs it (summary in `summary_out` when given); with kOff throws InputError
+//! "PATH: mesh is not clean (...counts...); rerun with --repair auto".
+Mesh prepare_input(const Mesh& mesh, const std::string& path, RepairMode mode,
+                   RepairSummary* summary_out = nullptr, const RepairOptions& options = {});
+
+//! Symmetric Hausdorff distance between two meshes by sampling (CGAL), in their units.
+double hausdorff_distance(const Mesh& a, const Mesh& b, int samples = 200000);
+
+}  // namespace fabkit
