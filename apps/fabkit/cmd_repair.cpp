@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -54,8 +55,11 @@ int run_repair(const RepairArgs& args, const GlobalOptions& global) {
   if (!global.quiet) {
     if (!s.changed()) progress.message("mesh was already clean; written unchanged");
     for (const std::string& a : s.actions) progress.message(a);
-    progress.message("Hausdorff distance to input: " + std::to_string(s.hausdorff_mm) + " (" +
-                     std::to_string(100.0 * s.hausdorff_over_diagonal) + " % of the bbox diagonal)");
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "input surface moved at most %.4g (%.3f %% of the bbox diagonal); symmetric Hausdorff %.4g",
+                  s.hausdorff_mm, 100.0 * s.hausdorff_over_diagonal, s.hausdorff_symmetric_mm);
+    progress.message(line);
   }
   {
     auto stage = report.stage("write", &progress);

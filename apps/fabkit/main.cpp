@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   using namespace fabkit;
   CLI::App app{"fabkit: turn 3D models into things cheap machines can make", "fabkit"};
   app.require_subcommand(1);
+  app.fallthrough();  // global flags (-q) may follow the subcommand
   app.set_version_flag("--version", fabkit_version() + " (" + fabkit_git_commit() + ")");
   cli::GlobalOptions global;
   global.argc = argc;

@@ -18,7 +18,10 @@ RepairMode parse_repair_mode(const std::string& text);
 struct RepairOptions {
   //! Components with less than this fraction of the total area are dropped as debris.
   double min_component_area_fraction = 1e-3;
-  //! Alpha wrapping (the last resort) uses alpha = this × bbox diagonal ...
+  //! Local self-intersection removal is accepted if no input point moves more than this
+  //! fraction of the bbox diagonal; otherwise an alpha wrap is tried and the closer one kept.
+  double max_deviation_fraction = 0.005;
+  //! Alpha wrapping (the fallback) uses alpha = this × bbox diagonal ...
   double wrap_alpha_fraction = 1.0 / 300.0;
   //! ... and offset = this × bbox diagonal.
   double wrap_offset_fraction = 1.0 / 3000.0;
@@ -37,9 +40,19 @@ struct RepairSummary {
   int holes_unfilled = 0;
   bool self_intersections_removed_locally = false;
   bool alpha_wrapped = false;       //!< the whole surface was replaced by an alpha wrap
-  double hausdorff_mm = 0.0;        //!< symmetric, sampled, between input and result
+  //! Fidelity (sampled): the largest distance from a point of the input that is not buried
+  //! inside the result to the result, and -- when no hole was filled -- from a point of the
+  //! result to the input. Buried input surface exists only where the input self-intersects.
+  double hausdorff_mm = 0.0;
   double hausdorff_over_diagonal = 0.0;
+  //! Plain one-sided distance input -> result, buried parts included.
+  double hausdorff_input_to_result_mm = 0.0;
+  //! Symmetric distance; larger than hausdorff_mm where holes were filled (a patch lies away
+  //! from any input surface by up to the hole's radius) or where input surface was buried.
+  double hausdorff_symmetric_mm = 0.0;
   std::vector<std::string> actions; //!< human-readable, in order
+  //! Self-intersection fixes tried, with their fidelity (see hausdorff_mm); the best was kept.
+  std::vector<std::pair<std::string, double>> candidates;
 
   bool changed() const { return !actions.empty(); }
 };
@@ -60,7 +73,12 @@ Json to_json(const RepairSummary& summary);
 Mesh prepare_input(const Mesh& mesh, const std::string& path, RepairMode mode,
                    RepairSummary* summary_out = nullptr, const RepairOptions& options = {});
 
-//! Symmetric Hausdorff distance between two meshes by sampling (CGAL), in their units.
+//! Sampled one-sided Hausdorff distance max_{p in a} d(p, b), in the meshes' units. `samples`
+//! points are spread over `a` by area (fixed seed), plus all its vertices.
+//! With `ignore_points_inside_b` (b closed), points of a strictly inside b are not counted.
+double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples = 200000,
+                           bool ignore_points_inside_b = false);
+//! max of both one-sided distances.
 double hausdorff_distance(const Mesh& a, const Mesh& b, int samples = 200000);
 
 }  // namespace fabkit

@@ -19,7 +19,10 @@
 #include <CGAL/Polygon_mesh_processing/stitch_borders.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Surface_mesh.h>
+#include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/alpha_wrap_3.h>
+
+#include <memory>
 
 #include <random>
 #include <sstream>
@@ -115,8 +118,11 @@ using TriangleList = std::vector<Kernel::Triangle_3>;
 using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleList::const_iterator>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
-// One-sided: max over samples of `a` of the distance to `b`.
-double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples) {
+bool self_intersects(const SurfaceMesh& sm) { return PMP::does_self_intersect(sm); }
+
+}  // namespace
+
+double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples, bool ignore_points_inside_b) {
   TriangleList tris;
   for (const Tri& t : b.faces) {
     Kernel::Triangle_3 tri(to_point(b.positions[t[0]]), to_point(b.positions[t[1]]),
@@ -126,12 +132,29 @@ double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples) {
   if (tris.empty() || a.faces.empty()) return 0.0;
   Tree tree(tris.begin(), tris.end());
   tree.accelerate_distance_queries();
+  // Inside test for the "visible" variant: b must be closed (it is a repair result).
+  SurfaceMesh b_mesh;
+  std::unique_ptr<CGAL::Side_of_triangle_mesh<SurfaceMesh, Kernel>> inside;
+  if (ignore_points_inside_b) {
+    std::vector<Point> pts;
+    for (const Vec3& p : b.positions) pts.push_back(to_point(p));
+    std::vector<Polygon> polys;
+    for (const Tri& t : b.faces) polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+    PMP::polygon_soup_to_polygon_mesh(pts, polys, b_mesh);
+    inside = std::make_unique<CGAL::Side_of_triangle_mesh<SurfaceMesh, Kernel>>(b_mesh);
+  }
   double total_area = 0.0;
   for (int f = 0; f < a.num_faces(); ++f) total_area += face_area(a, f);
   std::mt19937_64 rng(12345);  // fixed: same input, same answer
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   double worst2 = 0.0;
-  auto probe = [&](const Vec3& p) { worst2 = std::max(worst2, tree.squared_distance(to_point(p))); };
+  auto probe = [&](const Vec3& p) {
+    const Point q = to_point(p);
+    const double d2 = tree.squared_distance(q);
+    if (d2 <= worst2) return;
+    if (inside && (*inside)(q) == CGAL::ON_BOUNDED_SIDE) return;
+    worst2 = d2;
+  };
   for (const Vec3& p : a.positions) probe(p);
   const double density = total_area > 0 ? samples / total_area : 0.0;
   for (int f = 0; f < a.num_faces(); ++f) {
@@ -148,10 +171,6 @@ double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples) {
   }
   return std::sqrt(worst2);
 }
-
-bool self_intersects(const SurfaceMesh& sm) { return PMP::does_self_intersect(sm); }
-
-}  // namespace
 
 double hausdorff_distance(const Mesh& a, const Mesh& b, int samples) {
   return std::max(one_sided_hausdorff(a, b, samples), one_sided_hausdorff(b, a, samples));
@@ -208,36 +227,85 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
     if (s.holes_filled) add(s, "filled " + std::to_string(s.holes_filled) + " holes");
   }
 
-  // 5. Self-intersections: local remeshing of the intersecting regions (keeps detail elsewhere).
-  if (self_intersects(sm)) {
-    s.self_intersections_removed_locally =
-        PMP::experimental::remove_self_intersections(sm, CGAL::parameters::preserve_genus(false));
-    sm.collect_garbage();
-    if (s.self_intersections_removed_locally) add(s, "removed self-intersections by local remeshing");
-  }
-
-  result.mesh = to_mesh(sm);
-  MeshInfo check = mesh_info(result.mesh);
-  // 6. Last resort: an alpha wrap of the cleaned soup is closed, manifold and intersection-free by
-  // construction, at the cost of detail below alpha.
-  if (!check.clean() || s.holes_unfilled > 0) {
-    SurfaceMesh wrap;
-    CGAL::alpha_wrap_3(soup_points, soup_polygons, opt.wrap_alpha_fraction * diagonal,
-                       opt.wrap_offset_fraction * diagonal, wrap);
-    result.mesh = to_mesh(wrap);
-    s.alpha_wrapped = true;
-    add(s, "replaced the surface by an alpha wrap (alpha " + std::to_string(opt.wrap_alpha_fraction * diagonal) +
-               ", offset " + std::to_string(opt.wrap_offset_fraction * diagonal) + ")");
+  // 5. Self-intersections. Two candidates, and the one that keeps the input surface closest wins:
+  // local remeshing of the intersecting regions (CGAL's experimental remove_self_intersections,
+  // detail elsewhere untouched) and, when that fails or moves the surface by more than
+  // max_deviation_fraction, an alpha wrap (closed, manifold, intersection-free by construction,
+  // detail lost only below alpha). Measured on cow: see BENCHMARKS.md "repair".
+  const double tolerance = opt.max_deviation_fraction * diagonal;
+  // Fidelity of a clean candidate: every input point that is not buried inside the result (a
+  // self-intersecting input has surface inside its own volume, which no clean surface keeps)
+  // is near the result, and -- unless holes were filled, whose patches lie away from the input
+  // by design -- every result point is near the input.
+  auto fidelity = [&](const Mesh& candidate) {
+    double d = one_sided_hausdorff(input, candidate, opt.hausdorff_samples, true);
+    if (s.holes_filled == 0) d = std::max(d, one_sided_hausdorff(candidate, input, opt.hausdorff_samples));
+    return d;
+  };
+  MeshInfo check;
+  double deviation = 0.0;
+  bool have = false;
+  if (!self_intersects(sm) && s.holes_unfilled == 0) {
+    result.mesh = to_mesh(sm);
     check = mesh_info(result.mesh);
+    have = check.clean();
+    if (have) deviation = fidelity(result.mesh);
+  } else if (s.holes_unfilled == 0) {
+    SurfaceMesh local = sm;
+    const bool fixed = PMP::experimental::remove_self_intersections(local, CGAL::parameters::preserve_genus(false));
+    local.collect_garbage();
+    if (fixed) {
+      Mesh candidate = to_mesh(local);
+      MeshInfo info = mesh_info(candidate);
+      if (info.clean()) {
+        result.mesh = std::move(candidate);
+        check = info;
+        deviation = fidelity(result.mesh);
+        have = true;
+        s.self_intersections_removed_locally = true;
+        s.candidates.emplace_back("local remeshing", deviation);
+      }
+    }
   }
-  if (!check.clean()) throw InfeasibleError("repair could not produce a clean mesh");
+  if (!have || deviation > tolerance) {
+    // Wrap the hole-filled surface when it is closed (wrapping an open soup would give a
+    // double-sided sheet), else the cleaned soup.
+    SurfaceMesh wrap;
+    if (CGAL::is_closed(sm)) {
+      CGAL::alpha_wrap_3(sm, opt.wrap_alpha_fraction * diagonal, opt.wrap_offset_fraction * diagonal, wrap);
+    } else {
+      CGAL::alpha_wrap_3(soup_points, soup_polygons, opt.wrap_alpha_fraction * diagonal,
+                         opt.wrap_offset_fraction * diagonal, wrap);
+    }
+    Mesh candidate = to_mesh(wrap);
+    MeshInfo info = mesh_info(candidate);
+    const double wrap_deviation = info.clean() ? fidelity(candidate) : 0.0;
+    if (info.clean()) s.candidates.emplace_back("alpha wrap", wrap_deviation);
+    if (info.clean() && (!have || wrap_deviation < deviation)) {
+      result.mesh = std::move(candidate);
+      check = info;
+      deviation = wrap_deviation;
+      have = true;
+      s.self_intersections_removed_locally = false;
+      s.alpha_wrapped = true;
+      add(s, "replaced the surface by an alpha wrap (alpha " + std::to_string(opt.wrap_alpha_fraction * diagonal) +
+                 ", offset " + std::to_string(opt.wrap_offset_fraction * diagonal) + ")");
+    }
+  }
+  if (s.self_intersections_removed_locally) add(s, "removed self-intersections by local remeshing");
+  if (!have) throw InfeasibleError("repair could not produce a clean mesh");
   if (check.volume && *check.volume < 0) {
     for (Tri& t : result.mesh.faces) std::swap(t[1], t[2]);
     add(s, "flipped orientation to face outward");
     check = mesh_info(result.mesh);
   }
   s.after = check;
-  s.hausdorff_mm = s.changed() ? hausdorff_distance(input, result.mesh, opt.hausdorff_samples) : 0.0;
+  if (s.changed()) {
+    s.hausdorff_mm = deviation;
+    s.hausdorff_input_to_result_mm = one_sided_hausdorff(input, result.mesh, opt.hausdorff_samples);
+    s.hausdorff_symmetric_mm =
+        std::max(s.hausdorff_input_to_result_mm, one_sided_hausdorff(result.mesh, input, opt.hausdorff_samples));
+  }
   s.hausdorff_over_diagonal = diagonal > 0 ? s.hausdorff_mm / diagonal : 0.0;
   return result;
 }
@@ -255,6 +323,10 @@ Json to_json(const RepairSummary& s) {
   j["alpha_wrapped"] = s.alpha_wrapped;
   j["hausdorff_mm"] = s.hausdorff_mm;
   j["hausdorff_over_diagonal"] = s.hausdorff_over_diagonal;
+  j["candidates"] = Json::array();
+  for (const auto& [method, dev] : s.candidates) j["candidates"].push_back({{"method", method}, {"fidelity_mm", dev}});
+  j["hausdorff_input_to_result_mm"] = s.hausdorff_input_to_result_mm;
+  j["hausdorff_symmetric_mm"] = s.hausdorff_symmetric_mm;
   j["before"] = to_json(s.before);
   j["after"] = to_json(s.after);
   return j;

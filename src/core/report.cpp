@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <exception>
 #include <iostream>
 #include <sstream>
 
@@ -156,6 +157,11 @@ void Progress::end_stage() {
   stage_.clear();
 }
 
+void Progress::abandon_stage() {
+  if (!quiet_ && tty_ && !stage_.empty()) std::cerr << "\r\033[K" << std::flush;
+  stage_.clear();
+}
+
 void Progress::message(const std::string& line) {
   if (quiet_) return;
   std::cerr << (tty_ ? "" : "fabkit: ") << line << "\n";
@@ -182,12 +188,20 @@ void Report::set_input(const std::string& path) {
 }
 
 Report::Stage::Stage(Report& report, std::string name, Progress* progress)
-    : report_(report), name_(std::move(name)), progress_(progress), start_(std::chrono::steady_clock::now()) {
+    : report_(report),
+      name_(std::move(name)),
+      progress_(progress),
+      start_(std::chrono::steady_clock::now()),
+      exceptions_at_start_(std::uncaught_exceptions()) {
   if (progress_) progress_->begin_stage(name_);
 }
 
 Report::Stage::~Stage() {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (std::uncaught_exceptions() > exceptions_at_start_) {
+    if (progress_) progress_->abandon_stage();  // unwinding: no "done" line before the error
+    return;
+  }
   report_.json_["stages"].push_back({{"name", name_}, {"seconds", s}});
   if (progress_) progress_->end_stage();
 }

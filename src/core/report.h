@@ -19,6 +19,7 @@ class Progress {
   void begin_stage(const std::string& name);
   void update(double fraction);  //!< fraction of the current stage in [0, 1]
   void end_stage();
+  void abandon_stage();  //!< ends the current stage silently (it failed; the error says why)
   void message(const std::string& line);  //!< a plain informational line (not when quiet)
   bool quiet() const { return quiet_; }
 
@@ -52,6 +53,7 @@ class Report {
     std::string name_;
     Progress* progress_;
     std::chrono::steady_clock::time_point start_;
+    int exceptions_at_start_;
   };
   Stage stage(const std::string& name, Progress* progress = nullptr) {
     return Stage(*this, name, progress);

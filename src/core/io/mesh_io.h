@@ -15,10 +15,15 @@ namespace fabkit {
 //! Reads a mesh; polygons with more than 3 vertices are fan-triangulated.
 //! Throws InputError for: missing/unreadable file, empty file, unknown extension, wrong magic,
 //! truncated binary data, NaN/inf coordinates, face indices out of range, faces with < 3 vertices.
+//! Also rejected: a file with no faces (point cloud), header counts that do not match the data
+//! (OFF, PLY; also bytes after the declared data), malformed numbers. Only positions and faces
+//! are read (colours, normals, texture coordinates are skipped). STL corners are welded where
+//! their positions are bitwise equal, so the result is indexed.
 Mesh read_mesh(const std::string& path);
 
 struct WriteOptions {
-  bool binary = true;  //!< PLY and STL: binary (default) or ascii
+  bool binary = true;  //!< PLY and STL: binary (default, float32 positions) or ascii
+                       //!< (text formats print doubles in their shortest exact form)
 };
 
 //! Writes a mesh by extension (.off .obj .ply .stl .3mf .glb). Throws InputError if the file
@@ -43,10 +48,13 @@ struct GlbScene {
   std::vector<Lines> lines;
 };
 
-//! Binary glTF 2.0 (.glb) for previews: one node per part and per line set.
+//! Binary glTF 2.0 (.glb) for previews: one node per part and per line set. Parts without
+//! faces and polylines with fewer than 2 points are skipped. Throws InputError if a colour
+//! list has the wrong length or the file cannot be written.
 void write_glb(const GlbScene& scene, const std::string& path);
 
-//! 3MF (millimetre units) of one mesh, via lib3mf.
+//! 3MF (millimetre units, float32 positions) of one mesh, via lib3mf. Throws InputError for
+//! a mesh without faces or with a triangle that uses a vertex twice (3MF forbids both).
 void write_3mf(const Mesh& mesh, const std::string& path);
 
 }  // namespace fabkit
