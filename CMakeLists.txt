@@ -40,7 +40,8 @@ endif()
 
 # Per-target warnings and sanitizers (no global CMAKE_CXX_FLAGS; STYLE.md).
 add_library(fabkit_options INTERFACE)
-target_compile_options(fabkit_options INTERFACE -Wall -Wextra -Wno-unused-parameter)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329).
+target_compile_options(fabkit_options INTERFACE -Wall -Wextra -Wno-unused-parameter -Wno-restrict)
 if(FABKIT_SANITIZE)
   target_compile_options(fabkit_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                   -fno-sanitize-recover=undefined)

@@ -6,7 +6,7 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 
 packages=(
-  build-essential cmake ninja-build ccache pkg-config git
+  build-essential cmake ninja-build ccache pkg-config git python3
   libcgal-dev libcgal-demo libgmp-dev libmpfr-dev libboost-dev
   libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev
   libpolyclipping-dev lib3mf-dev libzip-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev

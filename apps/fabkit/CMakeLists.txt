@@ -1,3 +1,2 @@
 add_executable(fabkit main.cpp cmd_info.cpp cmd_repair.cpp cmd_demo.cpp)
 target_link_libraries(fabkit PRIVATE fabkit_core CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_definitions(fabkit PRIVATE FABKIT_VERSION="${PROJECT_VERSION}" FABKIT_GIT_COMMIT="${FABKIT_GIT_COMMIT}")

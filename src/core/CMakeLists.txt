@@ -4,11 +4,11 @@ function(fabkit_core_part name)
   add_library(${name} STATIC ${ARGN})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen fabkit_options)
-  target_compile_definitions(${name} PRIVATE FABKIT_VERSION="${PROJECT_VERSION}"
-                                             FABKIT_GIT_COMMIT="${FABKIT_GIT_COMMIT}")
 endfunction()
 
-fabkit_core_part(fabkit_core_base mesh.cpp shapes.cpp sparse.cpp units.cpp report.cpp output.cpp)
+fabkit_core_part(fabkit_core_base mesh.cpp shapes.cpp sparse.cpp units.cpp report.cpp output.cpp version.cpp)
+set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS
+  "FABKIT_VERSION=\"${PROJECT_VERSION}\";FABKIT_GIT_COMMIT=\"${FABKIT_GIT_COMMIT}\"")
 target_link_libraries(fabkit_core_base PRIVATE CHOLMOD::CHOLMOD nlohmann_json::nlohmann_json fmt::fmt ${CMAKE_DL_LIBS})
 
 fabkit_core_part(fabkit_core_io io/mesh_io.cpp io/export_3mf.cpp io/export_glb.cpp)

@@ -14,11 +14,10 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/sparse.h"
 
 namespace fabkit {
 
-std::string fabkit_version() { return FABKIT_VERSION; }
-std::string fabkit_git_commit() { return FABKIT_GIT_COMMIT; }
 
 double peak_memory_mib() {
   rusage usage{};
@@ -170,7 +169,7 @@ void Progress::message(const std::string& line) {
 // ---- Report ----
 Report::Report(std::string command, int argc, const char* const* argv)
     : start_(std::chrono::steady_clock::now()) {
-  json_["fabkit"] = {{"version", fabkit_version()}, {"git_commit", fabkit_git_commit()}};
+  json_["fabkit"] = {{"version", fabkit_version()}, {"git_commit", fabkit_git_commit()}, {"blas", blas_description()}};
   json_["command"] = command;
   Json args = Json::array();
   for (int i = 0; i < argc; ++i) args.push_back(argv[i]);

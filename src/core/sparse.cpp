@@ -51,8 +51,7 @@ std::string blas_description() {
   // OpenBLAS exports openblas_get_config(); the reference BLAS has no such symbol.
   using ConfigFn = char* (*)();
   if (auto fn = reinterpret_cast<ConfigFn>(dlsym(RTLD_DEFAULT, "openblas_get_config"))) {
-    std::string s = "OpenBLAS ";
-    s += fn();
+    std::string s = fn();  // "OpenBLAS 0.3.21 ... Haswell ..."
     using CoreFn = char* (*)();
     if (auto core = reinterpret_cast<CoreFn>(dlsym(RTLD_DEFAULT, "openblas_get_corename"))) {
       s += " core=";

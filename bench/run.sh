@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Runs the micro-benchmarks (median of >= 5 repetitions) and the end-to-end CLI runs, and appends
+# one section of rows to BENCHMARKS.md: commit, machine, BLAS, median, target and ratio.
+# Usage: bench/run.sh [REPETITIONS]   (default 5). Run it on an otherwise idle machine.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+cd "$here"
+reps=${1:-5}
+bash scripts/setup.sh
+bash scripts/build.sh "$here/build-bench" -DFABKIT_BUILD_BENCH=ON -DFABKIT_BUILD_TESTS=OFF >/dev/null
+results=$(mktemp -d)
+for b in bench_io bench_field bench_geodesic; do
+  echo "bench: $b" >&2
+  "$here/build-bench/bench/$b" --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
+    --benchmark_format=json >"$results/$b.json"
+done
+python3 "$here/bench/report.py" "$results" "$here/build-bench/apps/fabkit/fabkit" "$reps" >>"$here/BENCHMARKS.md"
+echo "bench: appended to BENCHMARKS.md" >&2
