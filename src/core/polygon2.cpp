@@ -1,1 +1,134 @@
-// placeholder, being written
+#include "core/polygon2.h"
+
+#include <polyclipping/clipper.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+
+namespace fabkit {
+namespace {
+
+namespace cl = ClipperLib;
+
+static_assert(kMaxCoordinateMm * kClipperUnitsPerMm * 4 < double(cl::hiRange),
+              "safe range must stay well inside Clipper's coordinate range");
+
+void check_mm(double x, const char* what) {
+  if (!std::isfinite(x) || std::abs(x) > kMaxCoordinateMm)
+    throw InputError(std::string("polygon2: ") + what + " " + std::to_string(x) +
+                     " mm is not finite or beyond the supported ±" +
+                     std::to_string(kMaxCoordinateMm) + " mm");
+}
+
+cl::cInt to_units(double mm) { return static_cast<cl::cInt>(std::llround(mm * kClipperUnitsPerMm)); }
+
+cl::Paths to_clipper(const Polygons2& polys) {
+  cl::Paths paths;
+  paths.reserve(polys.size());
+  for (const Polygon2& poly : polys) {
+    cl::Path path;
+    path.reserve(poly.size());
+    for (const Vec2& p : poly) {
+      check_mm(p.x(), "coordinate");
+      check_mm(p.y(), "coordinate");
+      path.emplace_back(to_units(p.x()), to_units(p.y()));
+    }
+    paths.push_back(std::move(path));
+  }
+  return paths;
+}
+
+Polygons2 from_clipper(const cl::Paths& paths) {
+  Polygons2 polys;
+  polys.reserve(paths.size());
+  for (const cl::Path& path : paths) {
+    if (path.size() < 3) continue;
+    Polygon2 poly;
+    poly.reserve(path.size());
+    for (const cl::IntPoint& p : path)
+      poly.emplace_back(double(p.X) / kClipperUnitsPerMm, double(p.Y) / kClipperUnitsPerMm);
+    polys.push_back(std::move(poly));
+  }
+  return polys;
+}
+
+cl::PolyFillType to_clipper(FillRule fill) {
+  return fill == FillRule::kEvenOdd ? cl::pftEvenOdd : cl::pftNonZero;
+}
+
+Polygons2 boolean(const Polygons2& a, const Polygons2& b, cl::ClipType op, FillRule fill) {
+  cl::Clipper clipper;
+  clipper.AddPaths(to_clipper(a), cl::ptSubject, true);
+  clipper.AddPaths(to_clipper(b), cl::ptClip, true);
+  cl::Paths out;
+  if (!clipper.Execute(op, out, to_clipper(fill), to_clipper(fill)))
+    throw InternalError("polygon2: Clipper boolean operation failed");
+  return from_clipper(out);
+}
+
+}  // namespace
+
+Polygons2 polygon_union(const Polygons2& a, const Polygons2& b, FillRule fill) {
+  return boolean(a, b, cl::ctUnion, fill);
+}
+Polygons2 polygon_intersection(const Polygons2& a, const Polygons2& b, FillRule fill) {
+  return boolean(a, b, cl::ctIntersection, fill);
+}
+Polygons2 polygon_difference(const Polygons2& a, const Polygons2& b, FillRule fill) {
+  return boolean(a, b, cl::ctDifference, fill);
+}
+Polygons2 polygon_xor(const Polygons2& a, const Polygons2& b, FillRule fill) {
+  return boolean(a, b, cl::ctXor, fill);
+}
+
+Polygons2 offset_polygons(const Polygons2& polys, double delta_mm, const OffsetOptions& options) {
+  check_mm(delta_mm, "offset");
+  if (!(options.miter_limit >= 1.0) || !std::isfinite(options.miter_limit))
+    throw InputError("polygon2: miter_limit must be a finite number >= 1");
+  if (!(options.arc_tolerance_mm > 0.0) || !std::isfinite(options.arc_tolerance_mm))
+    throw InputError("polygon2: arc_tolerance_mm must be a positive length");
+  const cl::JoinType join = options.join == JoinType::kRound   ? cl::jtRound
+                            : options.join == JoinType::kMiter ? cl::jtMiter
+                                                               : cl::jtSquare;
+  cl::ClipperOffset offset(options.miter_limit, options.arc_tolerance_mm * kClipperUnitsPerMm);
+  offset.AddPaths(to_clipper(polys), join, cl::etClosedPolygon);
+  cl::Paths out;
+  offset.Execute(out, delta_mm * kClipperUnitsPerMm);
+  return from_clipper(out);
+}
+
+double signed_area(const Polygon2& poly) {
+  if (poly.size() < 3) return 0.0;
+  // Relative to the first vertex, so that far-from-origin rings keep their digits.
+  const Vec2 o = poly[0];
+  double twice = 0.0;
+  for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
+    const Vec2 a = poly[i] - o, b = poly[i + 1] - o;
+    twice += a.x() * b.y() - a.y() * b.x();
+  }
+  return 0.5 * twice;
+}
+
+double signed_area(const Polygons2& polys) {
+  double area = 0.0;
+  for (const Polygon2& p : polys) area += signed_area(p);
+  return area;
+}
+
+Polygons2 simplify_polygons(const Polygons2& polys, FillRule fill) {
+  cl::Paths out;
+  cl::SimplifyPolygons(to_clipper(polys), out, to_clipper(fill));
+  return from_clipper(out);
+}
+
+Polygons2 clean_polygons(const Polygons2& polys, double tolerance_mm) {
+  if (!(tolerance_mm >= 0.0) || !std::isfinite(tolerance_mm))
+    throw InputError("polygon2: clean tolerance must be a non-negative length");
+  cl::Paths paths = to_clipper(polys);
+  cl::CleanPolygons(paths, tolerance_mm * kClipperUnitsPerMm);
+  return from_clipper(paths);
+}
+
+}  // namespace fabkit
