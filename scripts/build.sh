@@ -6,5 +6,7 @@ build=${1:-"$here/build"}
 shift || true
 jobs=${FABKIT_JOBS:-$(nproc)}
 export CCACHE_DIR=${CCACHE_DIR:-"$HOME/.cache/ccache"}
+# Paths relative to the checkout, so every clone (CI clones anew) shares one cache.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-"$here"}
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 cmake --build "$build" -j "$jobs"
