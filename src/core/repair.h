@@ -40,9 +40,10 @@ struct RepairSummary {
   int holes_unfilled = 0;
   bool self_intersections_removed_locally = false;
   bool alpha_wrapped = false;       //!< the whole surface was replaced by an alpha wrap
-  //! Fidelity (sampled): the largest distance from a point of the input that is not buried
-  //! inside the result to the result, and -- when no hole was filled -- from a point of the
-  //! result to the input. Buried input surface exists only where the input self-intersects.
+  //! Fidelity (sampled): the larger of (a) the largest distance from a point of the input to the
+  //! result, skipping input points buried inside the result (material of the result on both
+  //! sides; buried surface exists only where the input self-intersects), and (b) the largest
+  //! distance from a point of the result to the input with its holes filled.
   double hausdorff_mm = 0.0;
   double hausdorff_over_diagonal = 0.0;
   //! Plain one-sided distance input -> result, buried parts included.
@@ -75,9 +76,9 @@ Mesh prepare_input(const Mesh& mesh, const std::string& path, RepairMode mode,
 
 //! Sampled one-sided Hausdorff distance max_{p in a} d(p, b), in the meshes' units. `samples`
 //! points are spread over `a` by area (fixed seed), plus all its vertices.
-//! With `ignore_points_inside_b` (b closed), points of a strictly inside b are not counted.
-double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples = 200000,
-                           bool ignore_points_inside_b = false);
+//! With `buried_probe` > 0 (b closed), points p of a where both p ± buried_probe·n (n the
+//! normal of a there) are inside b -- a's surface is buried in b's material -- are not counted.
+double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples = 200000, double buried_probe = -1.0);
 //! max of both one-sided distances.
 double hausdorff_distance(const Mesh& a, const Mesh& b, int samples = 200000);
 

@@ -122,7 +122,8 @@ bool self_intersects(const SurfaceMesh& sm) { return PMP::does_self_intersect(sm
 
 }  // namespace
 
-double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples, bool ignore_points_inside_b) {
+double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples, double buried_probe) {
+  const bool ignore_points_inside_b = buried_probe > 0.0;
   TriangleList tris;
   for (const Tri& t : b.faces) {
     Kernel::Triangle_3 tri(to_point(b.positions[t[0]]), to_point(b.positions[t[1]]),
@@ -148,14 +149,23 @@ double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples, bool ignor
   std::mt19937_64 rng(12345);  // fixed: same input, same answer
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   double worst2 = 0.0;
-  auto probe = [&](const Vec3& p) {
-    const Point q = to_point(p);
-    const double d2 = tree.squared_distance(q);
+  // A point is buried when b's material lies on both sides of a's surface there: p ± δn both
+  // inside b. Orientation-free, so an inside-out or inconsistently oriented input works too.
+  auto buried = [&](const Vec3& p, const Vec3& n) {
+    if (n.squaredNorm() == 0.0) return false;
+    return (*inside)(to_point(p + buried_probe * n)) == CGAL::ON_BOUNDED_SIDE &&
+           (*inside)(to_point(p - buried_probe * n)) == CGAL::ON_BOUNDED_SIDE;
+  };
+  auto probe = [&](const Vec3& p, const Vec3& n) {
+    const double d2 = tree.squared_distance(to_point(p));
     if (d2 <= worst2) return;
-    if (inside && (*inside)(q) == CGAL::ON_BOUNDED_SIDE) return;
+    if (inside && buried(p, n)) return;
     worst2 = d2;
   };
-  for (const Vec3& p : a.positions) probe(p);
+  std::vector<Vec3> vertex_normal(a.positions.size(), Vec3::Zero());
+  for (int f = 0; f < a.num_faces(); ++f)
+    for (int v : a.faces[f]) vertex_normal[v] = face_normal(a, f);  // any incident face will do
+  for (std::size_t v = 0; v < a.positions.size(); ++v) probe(a.positions[v], vertex_normal[v]);
   const double density = total_area > 0 ? samples / total_area : 0.0;
   for (int f = 0; f < a.num_faces(); ++f) {
     const Tri& t = a.faces[f];
@@ -166,7 +176,8 @@ double one_sided_hausdorff(const Mesh& a, const Mesh& b, int samples, bool ignor
       double u = uni(rng), v = uni(rng);
       if (u + v > 1) u = 1 - u, v = 1 - v;
       probe(a.positions[t[0]] + u * (a.positions[t[1]] - a.positions[t[0]]) +
-            v * (a.positions[t[2]] - a.positions[t[0]]));
+                v * (a.positions[t[2]] - a.positions[t[0]]),
+            face_normal(a, f));
     }
   }
   return std::sqrt(worst2);
@@ -233,14 +244,17 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
   // max_deviation_fraction, an alpha wrap (closed, manifold, intersection-free by construction,
   // detail lost only below alpha). Measured on cow: see BENCHMARKS.md "repair".
   const double tolerance = opt.max_deviation_fraction * diagonal;
-  // Fidelity of a clean candidate: every input point that is not buried inside the result (a
-  // self-intersecting input has surface inside its own volume, which no clean surface keeps)
-  // is near the result, and -- unless holes were filled, whose patches lie away from the input
-  // by design -- every result point is near the input.
+  // Fidelity of a clean candidate, both ways:
+  //  - input -> candidate, skipping input points buried inside the candidate (material on both
+  //    sides, probed at 3 wrap offsets: a self-intersecting input has surface inside its own
+  //    volume, which no clean surface can keep);
+  //  - candidate -> hole-filled input, so a candidate that grew or shrank is caught, while hole
+  //    patches (away from the input by design) are compared with the patches we chose.
+  const Mesh filled = to_mesh(sm);
+  const double buried_probe = 3.0 * opt.wrap_offset_fraction * diagonal;
   auto fidelity = [&](const Mesh& candidate) {
-    double d = one_sided_hausdorff(input, candidate, opt.hausdorff_samples, true);
-    if (s.holes_filled == 0) d = std::max(d, one_sided_hausdorff(candidate, input, opt.hausdorff_samples));
-    return d;
+    return std::max(one_sided_hausdorff(input, candidate, opt.hausdorff_samples, buried_probe),
+                    one_sided_hausdorff(candidate, filled, opt.hausdorff_samples));
   };
   MeshInfo check;
   double deviation = 0.0;

@@ -24,7 +24,9 @@ void expect_repaired(const std::string& name) {
   EXPECT_GT(*after.volume, 0.0) << name << " must face outward";
   // Every point of the input stays within 0.5 % of the diagonal of the result (measured here with
   // other samples than the ones repair reported).
-  const double h = one_sided_hausdorff(input, r.mesh, 100000, /*ignore_points_inside_b=*/true);
+  // Buried input surface (the result's material on both sides of it, probed 0.1 % of the
+  // diagonal away) is skipped; it exists only where the input self-intersects.
+  const double h = one_sided_hausdorff(input, r.mesh, 100000, 0.001 * diagonal);
   EXPECT_LE(h, 0.005 * diagonal) << name;
   if (r.summary.holes_filled == 0) {
     EXPECT_LE(one_sided_hausdorff(r.mesh, input, 100000), 0.005 * diagonal) << name;
