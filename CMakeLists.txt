@@ -49,6 +49,7 @@ if(FABKIT_SANITIZE)
 endif()
 
 add_subdirectory(src/core)
+add_subdirectory(src/texture)
 add_subdirectory(apps/fabkit)
 
 if(FABKIT_BUILD_TESTS)

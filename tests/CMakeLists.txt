@@ -27,3 +27,8 @@ fabkit_add_test(test_polygon2 core/test_polygon2.cpp fast fabkit_core_geometry)
 fabkit_add_test(test_cli apps/test_cli.cpp fast fabkit_core_base)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli fabkit)
+
+fabkit_add_test(test_enumerate texture/test_enumerate.cpp fast fabkit_texture)
+fabkit_add_test(test_pattern texture/test_pattern.cpp fast fabkit_texture)
+fabkit_add_test(test_elasticity texture/test_elasticity.cpp fast fabkit_texture)
+fabkit_add_test(test_voxel_homogenize texture/test_voxel_homogenize.cpp fast fabkit_texture)

@@ -1,0 +1,12 @@
+# fabkit_texture: elastic textures (thesis chapter 5). Depends on core only.
+add_library(fabkit_texture STATIC
+  symmetry.cpp
+  pattern.cpp
+  enumerate.cpp
+  wire_io.cpp
+  elasticity.cpp
+  voxel_homogenize.cpp
+)
+target_include_directories(fabkit_texture PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_options
+                                     PRIVATE nlohmann_json::nlohmann_json CHOLMOD::CHOLMOD)
