@@ -65,19 +65,9 @@ int run_field(const FieldArgs& args, const GlobalOptions& global) {
   Progress progress(global.quiet);
   OutputDir dir(args.out);
   const RepairMode mode = parse_repair_mode(args.repair);
-  report.set_input(args.mesh);
   report.parameters()["alignment_weight"] = args.alignment_weight;
   report.parameters()["repair"] = args.repair;
-  Mesh mesh;
-  {
-    auto stage = report.stage("read", &progress);
-    mesh = read_mesh(args.mesh);
-  }
-  if (!args.size.empty()) {
-    const double mm = length_option(args.size, "--size");
-    report.parameters()["size_mm"] = mm;
-    scale_to_size(mesh, mm);
-  }
+  Mesh mesh = read_input(args.mesh, args.size, report, progress);
   RepairSummary repair;
   {
     auto stage = report.stage("validate", &progress);

@@ -13,6 +13,21 @@ double length_option(const std::string& text, const std::string& name) {
   return parse_length_mm(text, name);
 }
 
+Mesh read_input(const std::string& path, const std::string& size, Report& report, Progress& progress) {
+  report.set_input(path);
+  Mesh mesh;
+  {
+    auto stage = report.stage("read", &progress);
+    mesh = read_mesh(path);
+  }
+  if (!size.empty()) {
+    const double mm = length_option(size, "--size");
+    report.parameters()["size_mm"] = mm;
+    scale_to_size(mesh, mm);
+  }
+  return mesh;
+}
+
 namespace {
 
 struct InfoArgs {
@@ -47,17 +62,7 @@ void print_human(const std::string& path, const MeshInfo& i) {
 int run_info(const InfoArgs& args, const GlobalOptions& global) {
   Report report("info", global.argc, global.argv);
   Progress progress(global.quiet || args.json);
-  report.set_input(args.mesh);
-  Mesh mesh;
-  {
-    auto stage = report.stage("read", &progress);
-    mesh = read_mesh(args.mesh);
-  }
-  if (!args.size.empty()) {
-    const double mm = length_option(args.size, "--size");
-    report.parameters()["size_mm"] = mm;
-    scale_to_size(mesh, mm);
-  }
+  Mesh mesh = read_input(args.mesh, args.size, report, progress);
   MeshInfo info;
   {
     auto stage = report.stage("analyse", &progress);

@@ -34,17 +34,7 @@ int run_repair(const RepairArgs& args, const GlobalOptions& global) {
   if (single_file) out_file = std::make_unique<OutputFile>(args.out);
   else out_dir = std::make_unique<OutputDir>(args.out);
 
-  report.set_input(args.mesh);
-  Mesh mesh;
-  {
-    auto stage = report.stage("read", &progress);
-    mesh = read_mesh(args.mesh);
-  }
-  if (!args.size.empty()) {
-    const double mm = length_option(args.size, "--size");
-    report.parameters()["size_mm"] = mm;
-    scale_to_size(mesh, mm);
-  }
+  Mesh mesh = read_input(args.mesh, args.size, report, progress);
   RepairResult result;
   {
     auto stage = report.stage("repair", &progress);

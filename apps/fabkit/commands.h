@@ -7,6 +7,9 @@
 #include <functional>
 #include <string>
 
+#include "core/mesh.h"
+#include "core/report.h"
+
 namespace fabkit::cli {
 
 struct GlobalOptions {
@@ -25,5 +28,9 @@ void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& act
 
 //! Checks an option value like "400mm" and returns millimetres (InputError otherwise).
 double length_option(const std::string& text, const std::string& name);
+
+//! What every mesh command does first: records the input (path, SHA-256) in the report, reads it
+//! (stage "read") and, if `size` is not empty, rescales it so its largest extent is that length.
+Mesh read_input(const std::string& path, const std::string& size, Report& report, Progress& progress);
 
 }  // namespace fabkit::cli

@@ -1007,6 +1007,30 @@ class OutBuffer {
   }
   void reserve(size_t n) { data_.reserve(n); }
   const std::string& data() const { return data_; }
+  //! "PREFIXx y z\n" for every position.
+  void vertex_lines(std::string_view prefix, const std::vector<Vec3>& positions) {
+    for (const Vec3& p : positions) {
+      text(prefix);
+      number(p.x());
+      chr(' ');
+      number(p.y());
+      chr(' ');
+      number(p.z());
+      chr('\n');
+    }
+  }
+  //! "PREFIXa b c\n" for every face, indices shifted by `base` (1 for OBJ).
+  void face_lines(std::string_view prefix, const std::vector<Tri>& faces, int base) {
+    for (const Tri& t : faces) {
+      text(prefix);
+      number(t[0] + base);
+      chr(' ');
+      number(t[1] + base);
+      chr(' ');
+      number(t[2] + base);
+      chr('\n');
+    }
+  }
 
  private:
   std::string data_;
@@ -1040,23 +1064,8 @@ std::string format_off(const Mesh& mesh) {
   out.chr(' ');
   out.number(mesh.num_faces());
   out.text(" 0\n");
-  for (const Vec3& p : mesh.positions) {
-    out.number(p.x());
-    out.chr(' ');
-    out.number(p.y());
-    out.chr(' ');
-    out.number(p.z());
-    out.chr('\n');
-  }
-  for (const Tri& t : mesh.faces) {
-    out.text("3 ");
-    out.number(t[0]);
-    out.chr(' ');
-    out.number(t[1]);
-    out.chr(' ');
-    out.number(t[2]);
-    out.chr('\n');
-  }
+  out.vertex_lines("", mesh.positions);
+  out.face_lines("3 ", mesh.faces, 0);
   return out.data();
 }
 
@@ -1064,24 +1073,8 @@ std::string format_obj(const Mesh& mesh) {
   OutBuffer out;
   out.reserve(static_cast<size_t>(mesh.num_vertices()) * 62 + static_cast<size_t>(mesh.num_faces()) * 26 + 64);
   out.text("# fabkit\n");
-  for (const Vec3& p : mesh.positions) {
-    out.text("v ");
-    out.number(p.x());
-    out.chr(' ');
-    out.number(p.y());
-    out.chr(' ');
-    out.number(p.z());
-    out.chr('\n');
-  }
-  for (const Tri& t : mesh.faces) {
-    out.text("f ");
-    out.number(t[0] + 1);
-    out.chr(' ');
-    out.number(t[1] + 1);
-    out.chr(' ');
-    out.number(t[2] + 1);
-    out.chr('\n');
-  }
+  out.vertex_lines("v ", mesh.positions);
+  out.face_lines("f ", mesh.faces, 1);
   return out.data();
 }
 
@@ -1113,23 +1106,8 @@ std::string format_ply(const Mesh& mesh, bool binary) {
       out.binary_le(static_cast<std::int32_t>(t[2]));
     }
   } else {
-    for (const Vec3& p : mesh.positions) {
-      out.number(p.x());
-      out.chr(' ');
-      out.number(p.y());
-      out.chr(' ');
-      out.number(p.z());
-      out.chr('\n');
-    }
-    for (const Tri& t : mesh.faces) {
-      out.text("3 ");
-      out.number(t[0]);
-      out.chr(' ');
-      out.number(t[1]);
-      out.chr(' ');
-      out.number(t[2]);
-      out.chr('\n');
-    }
+    out.vertex_lines("", mesh.positions);
+    out.face_lines("3 ", mesh.faces, 0);
   }
   return out.data();
 }
