@@ -6,6 +6,8 @@ add_library(fabkit_texture STATIC
   wire_io.cpp
   elasticity.cpp
   voxel_homogenize.cpp
+  tet_mesh.cpp
+  tet_homogenize.cpp
 )
 target_include_directories(fabkit_texture PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_options

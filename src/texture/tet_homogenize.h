@@ -1,0 +1,44 @@
+// Periodic homogenization of a tetrahedral cell mesh with quadratic (10-node) tetrahedra
+// (thesis §5.4, eqs. 5.5 and 5.7): the six cell problems share one Cholesky factorization.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "texture/tet_mesh.h"
+
+namespace fabkit::texture {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+struct TetHomogenizationOptions {
+  double youngs_modulus_mpa = 200.0;  //!< base material, thesis §5.2 "Base Material"
+  double poisson_ratio = 0.35;
+  //! Period cell; when min == max (default) the mesh's bounding box is the cell.
+  Vec3 cell_min = Vec3::Zero();
+  Vec3 cell_max = Vec3::Zero();
+  //! Nodes closer than this fraction of the cell size are the same periodic node.
+  double periodic_tolerance = 1e-6;
+};
+
+struct TetHomogenizationResult {
+  //! Homogenized stiffness, Voigt order xx, yy, zz, yz, zx, xy with engineering shear strains,
+  //! so C(3,3) = C_yzyz (= G for an isotropic material). MPa.
+  Matrix6 stiffness = Matrix6::Zero();
+  double volume_fraction = 0.0;
+  int tets = 0;
+  int nodes = 0;        //!< quadratic nodes after periodic identification
+  int dofs = 0;
+  double seconds_setup = 0.0;
+  double seconds_factor = 0.0;
+  double seconds_solve = 0.0;
+};
+
+//! Solves the six periodic cell problems: find periodic χ_kl with
+//! ∫ ε(v)ᵀ C ε(χ_kl) = ∫ ε(v)ᵀ C ε⁰_kl for all periodic v (eq. 5.5), then
+//! C^H = (1/|Y|) ∫ (ε⁰ − ε(χ))ᵀ C (ε⁰ − ε(χ)) (eq. 5.7), computed exactly (degree-2 quadrature is
+//! exact for the quadratic integrands of straight-sided P2 tets).
+//! Throws InputError if opposite cell faces do not carry matching nodes, if a tet is degenerate,
+//! or if the material does not form one connected periodic solid (singular stiffness).
+TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogenizationOptions& options = {});
+
+}  // namespace fabkit::texture
