@@ -1,0 +1,38 @@
+// Periodic homogenization with quadratic tets on cubic-cross lattices of growing size
+// (issue 3 §7: compare with ~60k and ~126k linear tets).
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include "texture/tet_homogenize.h"
+
+namespace {
+
+fabkit::texture::TetMesh cross_lattice(int n, int w) {
+  std::vector<std::uint8_t> solid(static_cast<std::size_t>(n) * n * n);
+  const int lo = (n - w) / 2, hi = lo + w;
+  auto in = [&](int a) { return a >= lo && a < hi; };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        solid[(static_cast<std::size_t>(k) * n + j) * n + i] = (in(i) + in(j) + in(k)) >= 2;
+  return fabkit::texture::voxel_tet_mesh(solid, n, n, n, 5.0);
+}
+
+void homogenize(benchmark::State& state) {
+  const auto mesh = cross_lattice(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  fabkit::texture::TetHomogenizationResult r;
+  for (auto _ : state) r = fabkit::texture::homogenize_tets(mesh);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["tets"] = r.tets;
+  state.counters["dofs"] = r.dofs;
+  state.counters["setup_s"] = r.seconds_setup;
+  state.counters["factor_s"] = r.seconds_factor;
+  state.counters["solve_s"] = r.seconds_solve;
+  state.counters["peak_MiB"] = usage.ru_maxrss / 1024.0;
+}
+
+}  // namespace
+
+BENCHMARK(homogenize)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_MAIN();
