@@ -171,3 +171,22 @@ TEST(Cli, DemoRunsOnTheBundledShape) {
 
 }  // namespace
 }  // namespace fabkit
+
+namespace fabkit {
+namespace {
+
+TEST(Cli, TextureEnumerateReportsEveryStage) {
+  const std::string d = testing::temp_dir();
+  const RunResult r = run("texture enumerate -q -o " + d + "/enum");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(d + "/enum/report.json"));
+  const auto& stages = report["results"]["stats"]["stages"];
+  ASSERT_EQ(stages.size(), 5u);
+  const int expected[] = {155245, 17049, 16743, 9931, 1205};  // issue 3: the authors' enumerator
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(stages[i]["count"], expected[i]) << stages[i]["filter"];
+  EXPECT_FALSE(fs::exists(d + "/enum/wires"));
+  EXPECT_EQ(run("texture enumerate -q -o /nonexistent-folder/x").code, 2);
+}
+
+}  // namespace
+}  // namespace fabkit
