@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 
@@ -61,7 +63,8 @@ void print_human(const std::string& path, const MeshInfo& i) {
 
 int run_info(const InfoArgs& args, const GlobalOptions& global) {
   Report report("info", global.argc, global.argv);
-  Progress progress(global.quiet || args.json);
+  // info is quick: progress only on a terminal, so piped output stays just the report.
+  Progress progress(global.quiet || args.json || !isatty(STDERR_FILENO));
   Mesh mesh = read_input(args.mesh, args.size, report, progress);
   MeshInfo info;
   {
