@@ -22,9 +22,7 @@ void check_young_poisson(double youngs_modulus, double poisson_ratio) {
 
 double max_abs(const Matrix6d& c) { return c.cwiseAbs().maxCoeff(); }
 
-double spread(double a, double b, double c) {
-  return std::max({a, b, c}) - std::min({a, b, c});
-}
+double spread(double a, double b, double c) { return std::max({a, b, c}) - std::min({a, b, c}); }
 
 }  // namespace
 
@@ -66,10 +64,10 @@ Matrix6d isotropic_stiffness(double youngs_modulus, double poisson_ratio) {
 Matrix6d compliance(const Matrix6d& stiffness) {
   const Eigen::FullPivLU<Matrix6d> lu(stiffness);
   const double scale = max_abs(stiffness);
-  if (!(scale > 0.0) || lu.rank() < 6 ||
-      lu.matrixLU().diagonal().cwiseAbs().minCoeff() <= 1e-14 * scale)
-    throw InputError("stiffness matrix is singular: the structure has no compliance tensor "
-                     "(it is free to deform in some mode)");
+  if (!(scale > 0.0) || lu.rank() < 6 || lu.matrixLU().diagonal().cwiseAbs().minCoeff() <= 1e-14 * scale)
+    throw InputError(
+        "stiffness matrix is singular: the structure has no compliance tensor "
+        "(it is free to deform in some mode)");
   return lu.inverse();
 }
 
@@ -77,8 +75,8 @@ EngineeringConstants engineering_constants(const Matrix6d& s) {
   EngineeringConstants out;
   for (int i = 0; i < 6; ++i)
     if (!(s(i, i) > 0.0))
-      throw InputError("compliance matrix has a non-positive diagonal entry S" +
-                       std::to_string(i + 1) + std::to_string(i + 1));
+      throw InputError("compliance matrix has a non-positive diagonal entry S" + std::to_string(i + 1) +
+                       std::to_string(i + 1));
   for (int i = 0; i < 3; ++i) {
     out.youngs_modulus[i] = 1.0 / s(i, i);
     out.shear_modulus[i] = 1.0 / s(3 + i, 3 + i);
@@ -109,8 +107,7 @@ ModulusEstimates modulus_estimates(const Matrix6d& c) {
   m.shear_voigt = (c_diag - c_off + 3.0 * c_shear) / 15.0;
   const Eigen::FullPivLU<Matrix6d> lu(c);
   const double scale = max_abs(c);
-  if (scale > 0.0 && lu.rank() == 6 &&
-      lu.matrixLU().diagonal().cwiseAbs().minCoeff() > 1e-14 * scale) {
+  if (scale > 0.0 && lu.rank() == 6 && lu.matrixLU().diagonal().cwiseAbs().minCoeff() > 1e-14 * scale) {
     const Matrix6d s = lu.inverse();
     const double s_diag = s(0, 0) + s(1, 1) + s(2, 2);
     const double s_off = s(0, 1) + s(1, 2) + s(0, 2);

@@ -67,8 +67,7 @@ BrickMatrices brick_matrices(const Eigen::Vector3d& h, const Matrix6d& c) {
         s[d] = 2.0 * corner_offset(m, d) - 1.0;
         f[d] = 1.0 + s[d] * xi[d];
       }
-      const Eigen::Vector3d dn(s[0] * f[1] * f[2] / 8.0 * 2.0 / h[0],
-                               f[0] * s[1] * f[2] / 8.0 * 2.0 / h[1],
+      const Eigen::Vector3d dn(s[0] * f[1] * f[2] / 8.0 * 2.0 / h[0], f[0] * s[1] * f[2] / 8.0 * 2.0 / h[1],
                                f[0] * f[1] * s[2] / 8.0 * 2.0 / h[2]);
       // Rows xx, yy, zz, γyz, γzx, γxy.
       b(0, 3 * m + 0) = dn[0];
@@ -100,8 +99,7 @@ void validate(const VoxelGrid& grid, const VoxelHomogenizeOptions& options) {
   if (grid.nx < 1 || grid.ny < 1 || grid.nz < 1)
     throw InputError("voxel grid dimensions must be >= 1, got " + std::to_string(grid.nx) + "x" +
                      std::to_string(grid.ny) + "x" + std::to_string(grid.nz));
-  if (static_cast<long long>(grid.solid.size()) !=
-      static_cast<long long>(grid.nx) * grid.ny * grid.nz)
+  if (static_cast<long long>(grid.solid.size()) != static_cast<long long>(grid.nx) * grid.ny * grid.nz)
     throw InputError("voxel grid occupancy has " + std::to_string(grid.solid.size()) +
                      " entries, expected nx*ny*nz = " + std::to_string(grid.num_voxels()));
   if (!(grid.cell_size_mm.minCoeff() > 0.0) || !grid.cell_size_mm.allFinite())
@@ -110,8 +108,7 @@ void validate(const VoxelGrid& grid, const VoxelHomogenizeOptions& options) {
     throw InputError("void_stiffness_ratio must lie in [0, 1), got " +
                      std::to_string(options.void_stiffness_ratio));
   if (!(options.regularization > 0.0 && options.regularization < 1e-2))
-    throw InputError("regularization must lie in (0, 1e-2), got " +
-                     std::to_string(options.regularization));
+    throw InputError("regularization must lie in (0, 1e-2), got " + std::to_string(options.regularization));
   if (!(options.refinement_tolerance > 0.0) || options.max_refinement_steps < 0)
     throw InputError("refinement_tolerance must be > 0 and max_refinement_steps >= 0");
   // isotropic_stiffness() checks E and ν.
@@ -160,27 +157,22 @@ struct VoxelHomogenizer::Impl {
     return d;
   }
 
+  std::vector<int> number_nodes();
+  SparseMatrix stiffness_pattern(const std::vector<int>& reduced, int num_free) const;
+  void assemble(const std::vector<int>& reduced, SparseMatrix& k, Eigen::MatrixXd& f) const;
+  Eigen::MatrixXd solve(SparseMatrix& k, const Eigen::MatrixXd& f, const VoxelHomogenizeOptions& options);
+  Matrix6d homogenized_tensor() const;
   void run(const VoxelHomogenizeOptions& options);
 };
 
-void VoxelHomogenizer::Impl::run(const VoxelHomogenizeOptions& options) {
-  const Clock::time_point t_start = Clock::now();
-  const int num_nodes = grid.num_voxels();  // periodic: one node per voxel (its lower corner)
-  const int num_elements = grid.num_voxels();
-  const Eigen::Vector3d h = grid.cell_size_mm.cwiseQuotient(Eigen::Vector3d(grid.nx, grid.ny, grid.nz));
-  brick = brick_matrices(h, isotropic_stiffness(options.youngs_modulus, options.poisson_ratio));
-  void_ratio = options.void_stiffness_ratio;
-  chi = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(num_nodes), 6);
-
-  result.solid_voxels = static_cast<int>(
-      std::count_if(grid.solid.begin(), grid.solid.end(), [](std::uint8_t s) { return s != 0; }));
-  result.volume_fraction = static_cast<double>(result.solid_voxels) / num_elements;
-
-  // Active nodes (touched by a voxel with stiffness) and their connected pieces.
+// Reduced node numbers: −1 for nodes touching no voxel with stiffness and for the pinned node (the
+// smallest) of each connected piece of material; 0, 1, ... in node order for the others.
+std::vector<int> VoxelHomogenizer::Impl::number_nodes() {
+  const int num_nodes = grid.num_voxels();
   std::vector<int> parent(num_nodes);
   std::iota(parent.begin(), parent.end(), 0);
   std::vector<char> active(num_nodes, 0);
-  for (int e = 0; e < num_elements; ++e) {
+  for (int e = 0; e < grid.num_voxels(); ++e) {
     if (element_scale(e) == 0.0) continue;
     const std::array<int, 8> n = element_nodes(e);
     for (int m = 0; m < 8; ++m) {
@@ -189,7 +181,6 @@ void VoxelHomogenizer::Impl::run(const VoxelHomogenizeOptions& options) {
       if (a != b) parent[std::max(a, b)] = std::min(a, b);  // root = smallest node of the piece
     }
   }
-  // Pin the smallest node of each piece; number the others' dofs in node order.
   std::vector<int> reduced(num_nodes, -1);
   int num_free = 0;
   for (int v = 0; v < num_nodes; ++v) {
@@ -200,12 +191,15 @@ void VoxelHomogenizer::Impl::run(const VoxelHomogenizeOptions& options) {
     else
       reduced[v] = num_free++;
   }
-  const int ndof = 3 * num_free;
-  result.dofs = ndof;
+  result.dofs = 3 * num_free;
+  return reduced;
+}
 
-  // Lower-triangle CSC pattern: column node a couples with row nodes b >= a sharing a voxel.
+// Lower-triangle CSC pattern of K: column node a couples with the row nodes b >= a that share a voxel
+// with stiffness; values zero.
+SparseMatrix VoxelHomogenizer::Impl::stiffness_pattern(const std::vector<int>& reduced, int num_free) const {
   std::vector<std::vector<int>> neighbours(num_free);
-  for (int e = 0; e < num_elements; ++e) {
+  for (int e = 0; e < grid.num_voxels(); ++e) {
     if (element_scale(e) == 0.0) continue;
     const std::array<int, 8> n = element_nodes(e);
     for (int a = 0; a < 8; ++a) {
@@ -217,121 +211,147 @@ void VoxelHomogenizer::Impl::run(const VoxelHomogenizeOptions& options) {
       }
     }
   }
-  SparseMatrix k(ndof, ndof);
-  {
-    std::vector<int> outer(ndof + 1, 0);
-    long long nonzeros = 0;
-    for (int a = 0; a < num_free; ++a) {
-      auto& nb = neighbours[a];
-      std::sort(nb.begin(), nb.end());
-      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-      // nb[0] == a (a voxel couples a node with itself): rows 3a+t..3a+2, then 3 per neighbour.
-      for (int t = 0; t < 3; ++t) {
-        nonzeros += (3 - t) + 3 * static_cast<long long>(nb.size() - 1);
-        if (nonzeros > std::numeric_limits<int>::max())
-          throw InputError("voxel grid too large: the stiffness matrix exceeds 2^31 nonzeros");
-        outer[3 * a + t + 1] = static_cast<int>(nonzeros);
-      }
+  const int ndof = 3 * num_free;
+  std::vector<int> outer(ndof + 1, 0);
+  long long nonzeros = 0;
+  for (int a = 0; a < num_free; ++a) {
+    auto& nb = neighbours[a];
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    // nb[0] == a (a voxel couples a node with itself): rows 3a+t..3a+2, then 3 per neighbour.
+    for (int t = 0; t < 3; ++t) {
+      nonzeros += (3 - t) + 3 * static_cast<long long>(nb.size() - 1);
+      if (nonzeros > std::numeric_limits<int>::max())
+        throw InputError("voxel grid too large: the stiffness matrix exceeds 2^31 nonzeros");
+      outer[3 * a + t + 1] = static_cast<int>(nonzeros);
     }
-    k.resizeNonZeros(outer[ndof]);
-    std::copy(outer.begin(), outer.end(), k.outerIndexPtr());
-    int* inner = k.innerIndexPtr();
-    for (int a = 0; a < num_free; ++a)
-      for (int t = 0; t < 3; ++t) {
-        int pos = outer[3 * a + t];
-        for (int s = t; s < 3; ++s) inner[pos++] = 3 * a + s;
-        for (std::size_t q = 1; q < neighbours[a].size(); ++q)
-          for (int s = 0; s < 3; ++s) inner[pos++] = 3 * neighbours[a][q] + s;
-      }
-    std::fill(k.valuePtr(), k.valuePtr() + k.nonZeros(), 0.0);
   }
-  neighbours = {};
+  SparseMatrix k(ndof, ndof);
+  k.resizeNonZeros(outer[ndof]);
+  std::copy(outer.begin(), outer.end(), k.outerIndexPtr());
+  int* inner = k.innerIndexPtr();
+  for (int a = 0; a < num_free; ++a)
+    for (int t = 0; t < 3; ++t) {
+      int pos = outer[3 * a + t];
+      for (int s = t; s < 3; ++s) inner[pos++] = 3 * a + s;
+      for (std::size_t q = 1; q < neighbours[a].size(); ++q)
+        for (int s = 0; s < 3; ++s) inner[pos++] = 3 * neighbours[a][q] + s;
+    }
+  std::fill(k.valuePtr(), k.valuePtr() + k.nonZeros(), 0.0);
+  return k;
+}
 
-  // Assemble K (lower triangle) and the 6 load vectors.
-  Eigen::MatrixXd f = Eigen::MatrixXd::Zero(ndof, 6);
-  {
-    const int* outer = k.outerIndexPtr();
-    const int* inner = k.innerIndexPtr();
-    double* values = k.valuePtr();
-    for (int e = 0; e < num_elements; ++e) {
-      const double scale = element_scale(e);
-      if (scale == 0.0) continue;
-      const std::array<int, 8> n = element_nodes(e);
-      for (int a = 0; a < 8; ++a) {
-        const int ra = reduced[n[a]];
-        if (ra < 0) continue;
-        f.middleRows<3>(3 * ra) += scale * brick.load.middleRows<3>(3 * a);
-        for (int b = 0; b < 8; ++b) {
-          const int rb = reduced[n[b]];
-          if (rb < ra) continue;  // includes pinned/void (−1); the mirrored pair fills the rest
-          for (int t = 0; t < 3; ++t) {
-            const int col = 3 * ra + t;
-            if (rb == ra) {
-              for (int s = t; s < 3; ++s)
-                values[outer[col] + s - t] += scale * brick.stiffness(3 * b + s, 3 * a + t);
-            } else {
-              const int pos = static_cast<int>(
-                  std::lower_bound(inner + outer[col], inner + outer[col + 1], 3 * rb) - inner);
-              for (int s = 0; s < 3; ++s)
-                values[pos + s] += scale * brick.stiffness(3 * b + s, 3 * a + t);
-            }
+// Adds every voxel's k_e into the pattern of K (lower triangle) and its unit-strain loads into f.
+void VoxelHomogenizer::Impl::assemble(const std::vector<int>& reduced, SparseMatrix& k,
+                                      Eigen::MatrixXd& f) const {
+  const int* outer = k.outerIndexPtr();
+  const int* inner = k.innerIndexPtr();
+  double* values = k.valuePtr();
+  for (int e = 0; e < grid.num_voxels(); ++e) {
+    const double scale = element_scale(e);
+    if (scale == 0.0) continue;
+    const std::array<int, 8> n = element_nodes(e);
+    for (int a = 0; a < 8; ++a) {
+      const int ra = reduced[n[a]];
+      if (ra < 0) continue;
+      f.middleRows<3>(3 * ra) += scale * brick.load.middleRows<3>(3 * a);
+      for (int b = 0; b < 8; ++b) {
+        const int rb = reduced[n[b]];
+        if (rb < ra) continue;  // includes pinned/void (−1); the mirrored pair (b, a) fills it
+        for (int t = 0; t < 3; ++t) {
+          const int col = 3 * ra + t;
+          if (rb == ra) {  // a == b, or two corners of a thin grid that are one periodic node
+            for (int s = t; s < 3; ++s)
+              values[outer[col] + s - t] += scale * brick.stiffness(3 * b + s, 3 * a + t);
+          } else {
+            const int pos = static_cast<int>(
+                std::lower_bound(inner + outer[col], inner + outer[col + 1], 3 * rb) - inner);
+            for (int s = 0; s < 3; ++s) values[pos + s] += scale * brick.stiffness(3 * b + s, 3 * a + t);
           }
         }
       }
     }
   }
-  result.seconds.assemble = seconds_since(t_start);
+}
 
-  if (ndof > 0) {
-    // Factor K + δ·diag(K) (the diagonal is the first entry of each lower-triangle column).
-    const Clock::time_point t_factor = Clock::now();
-    Eigen::VectorXd diag(ndof);
-    double* values = k.valuePtr();
-    for (int c = 0; c < ndof; ++c) {
-      diag[c] = values[k.outerIndexPtr()[c]];
-      values[k.outerIndexPtr()[c]] += options.regularization * diag[c];
-    }
-    SparseCholesky solver(k);
-    for (int c = 0; c < ndof; ++c) values[k.outerIndexPtr()[c]] = diag[c];
-    result.seconds.factor = seconds_since(t_factor);
-
-    // Solve and refine: x ← x + (K + δD)⁻¹ (f − K x).
-    const Clock::time_point t_solve = Clock::now();
-    const auto kx = [&k](const Eigen::MatrixXd& v) -> Eigen::MatrixXd {
-      return k.selfadjointView<Eigen::Lower>() * v;
-    };
-    Eigen::MatrixXd x = solver.solve(f);
-    Eigen::MatrixXd r = f - kx(x);
-    const double f_norm = f.norm();
-    double residual = r.norm();
-    for (int step = 0; step < options.max_refinement_steps; ++step) {
-      if (residual <= options.refinement_tolerance * f_norm) break;
-      Eigen::MatrixXd x_next = x + solver.solve(r);
-      Eigen::MatrixXd r_next = f - kx(x_next);
-      const double next = r_next.norm();
-      if (!(next < residual)) break;  // stagnated at rounding level: keep the better iterate
-      x = std::move(x_next);
-      r = std::move(r_next);
-      residual = next;
-      ++result.refinement_steps;
-    }
-    result.relative_residual = f_norm > 0.0 ? residual / f_norm : 0.0;
-    for (int v = 0; v < num_nodes; ++v)
-      if (reduced[v] >= 0) chi.middleRows<3>(3 * v) = x.middleRows<3>(3 * reduced[v]);
-    result.seconds.solve = seconds_since(t_solve);
+// K χ = f for the 6 columns: one factorization of K + δ·diag(K), then iterative refinement
+// x ← x + (K + δ·diag K)⁻¹ (f − K x), which converges to a solution of K χ = f (see the header).
+Eigen::MatrixXd VoxelHomogenizer::Impl::solve(SparseMatrix& k, const Eigen::MatrixXd& f,
+                                              const VoxelHomogenizeOptions& options) {
+  const Clock::time_point t_factor = Clock::now();
+  const int ndof = static_cast<int>(k.rows());
+  Eigen::VectorXd diag(ndof);
+  double* values = k.valuePtr();
+  const int* outer = k.outerIndexPtr();
+  for (int c = 0; c < ndof; ++c) {  // the diagonal is the first entry of each lower column
+    diag[c] = values[outer[c]];
+    values[outer[c]] += options.regularization * diag[c];
   }
+  const SparseCholesky solver(k);
+  for (int c = 0; c < ndof; ++c) values[outer[c]] = diag[c];
+  result.seconds.factor = seconds_since(t_factor);
 
-  // Energy form, eq. 5.12: C^H_ij = (1/|Y|) Σ_e (u⁰_i − χ_i)ᵀ k_e (u⁰_j − χ_j).
-  const Clock::time_point t_tensor = Clock::now();
+  const Clock::time_point t_solve = Clock::now();
+  const auto kx = [&k](const Eigen::MatrixXd& v) -> Eigen::MatrixXd {
+    return k.selfadjointView<Eigen::Lower>() * v;
+  };
+  Eigen::MatrixXd x = solver.solve(f);
+  Eigen::MatrixXd r = f - kx(x);
+  const double f_norm = f.norm();
+  double residual = r.norm();
+  for (int step = 0; step < options.max_refinement_steps; ++step) {
+    if (residual <= options.refinement_tolerance * f_norm) break;
+    Eigen::MatrixXd x_next = x + solver.solve(r);
+    Eigen::MatrixXd r_next = f - kx(x_next);
+    const double next = r_next.norm();
+    if (!(next < residual)) break;  // stagnated at rounding level: keep the better iterate
+    x = std::move(x_next);
+    r = std::move(r_next);
+    residual = next;
+    ++result.refinement_steps;
+  }
+  result.relative_residual = f_norm > 0.0 ? residual / f_norm : 0.0;
+  result.seconds.solve = seconds_since(t_solve);
+  return x;
+}
+
+// Energy form, eq. 5.12: C^H_ij = (1/|Y|) Σ_e (u⁰_i − χ_i)ᵀ k_e (u⁰_j − χ_j).
+Matrix6d VoxelHomogenizer::Impl::homogenized_tensor() const {
   Matrix6d c = Matrix6d::Zero();
-  for (int e = 0; e < num_elements; ++e) {
+  for (int e = 0; e < grid.num_voxels(); ++e) {
     const double scale = element_scale(e);
     if (scale == 0.0) continue;
     const Matrix24x6 d = element_deformation(e);
     c.noalias() += scale * d.transpose() * (brick.stiffness * d);
   }
   c /= grid.cell_size_mm.prod();
-  result.stiffness = 0.5 * (c + c.transpose());  // symmetric up to rounding; make it exactly so
+  return 0.5 * (c + c.transpose());  // symmetric up to rounding; make it exactly so
+}
+
+void VoxelHomogenizer::Impl::run(const VoxelHomogenizeOptions& options) {
+  const Clock::time_point t_start = Clock::now();
+  const Eigen::Vector3d h = grid.cell_size_mm.cwiseQuotient(Eigen::Vector3d(grid.nx, grid.ny, grid.nz));
+  brick = brick_matrices(h, isotropic_stiffness(options.youngs_modulus, options.poisson_ratio));
+  void_ratio = options.void_stiffness_ratio;
+  // Periodic grid: one node per voxel (its lower corner), so #nodes = #voxels.
+  chi = Eigen::MatrixXd::Zero(3 * static_cast<Eigen::Index>(grid.num_voxels()), 6);
+  result.solid_voxels = static_cast<int>(
+      std::count_if(grid.solid.begin(), grid.solid.end(), [](std::uint8_t s) { return s != 0; }));
+  result.volume_fraction = static_cast<double>(result.solid_voxels) / grid.num_voxels();
+
+  const std::vector<int> reduced = number_nodes();
+  SparseMatrix k = stiffness_pattern(reduced, result.dofs / 3);
+  Eigen::MatrixXd f = Eigen::MatrixXd::Zero(result.dofs, 6);
+  assemble(reduced, k, f);
+  result.seconds.assemble = seconds_since(t_start);
+
+  if (result.dofs > 0) {
+    const Eigen::MatrixXd x = solve(k, f, options);
+    for (int v = 0; v < grid.num_voxels(); ++v)
+      if (reduced[v] >= 0) chi.middleRows<3>(3 * v) = x.middleRows<3>(3 * reduced[v]);
+  }
+  const Clock::time_point t_tensor = Clock::now();
+  result.stiffness = homogenized_tensor();
   result.seconds.tensor = seconds_since(t_tensor);
   result.seconds.total = seconds_since(t_start);
 }
@@ -372,8 +392,8 @@ VoxelHomogenization homogenize_voxels(const VoxelGrid& grid, const VoxelHomogeni
   return VoxelHomogenizer(grid, options).result();
 }
 
-VoxelGrid voxelize_struts(const std::vector<Segment>& segments, double radius_mm,
-                          const Eigen::Vector3i& dims, const Eigen::Vector3d& cell_size_mm) {
+VoxelGrid voxelize_struts(const std::vector<Segment>& segments, double radius_mm, const Eigen::Vector3i& dims,
+                          const Eigen::Vector3d& cell_size_mm) {
   if (dims.minCoeff() < 1) throw InputError("voxel grid dimensions must be >= 1");
   if (!(cell_size_mm.minCoeff() > 0.0) || !cell_size_mm.allFinite())
     throw InputError("voxel cell size must be positive in every axis (mm)");

@@ -125,7 +125,8 @@ TEST(Elasticity, HashinShtrikmanPorousBoundsMatchTheTwoPhaseFormulas) {
   for (double f : {0.05, 0.2, 0.5, 0.85}) {
     const double v2 = 1.0 - f;
     const double k_hs = k1 + v2 / (1.0 / (k2 - k1) + 3.0 * f / (3.0 * k1 + 4.0 * g1));
-    const double g_hs = g1 + v2 / (1.0 / (g2 - g1) + 6.0 * f * (k1 + 2.0 * g1) / (5.0 * g1 * (3.0 * k1 + 4.0 * g1)));
+    const double g_hs =
+        g1 + v2 / (1.0 / (g2 - g1) + 6.0 * f * (k1 + 2.0 * g1) / (5.0 * g1 * (3.0 * k1 + 4.0 * g1)));
     const HashinShtrikmanBounds b = hashin_shtrikman_upper_porous(k1, g1, f);
     EXPECT_NEAR(b.bulk, k_hs, 1e-7 * k1) << f;
     EXPECT_NEAR(b.shear, g_hs, 1e-7 * g1) << f;

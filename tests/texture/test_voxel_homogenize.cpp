@@ -169,10 +169,11 @@ TEST(VoxelHomogenize, MatchesDongEtAl2019GridLattice) {
   opt.poisson_ratio = mat.poisson_ratio;
   const VoxelHomogenization r = homogenize_voxels(g, opt);
   const Matrix6d& c = r.stiffness;
-  std::printf("Dong grid 40^3: f = %.5f  C11 = %.6f  C12 = %.6f  C44 = %.6f  C55 = %.6f  C66 = %.6f"
-              "  (dofs %d, assemble %.2f s, factor %.2f s, solve %.2f s, refinements %d)\n",
-              r.volume_fraction, c(0, 0), c(0, 1), c(3, 3), c(4, 4), c(5, 5), r.dofs,
-              r.seconds.assemble, r.seconds.factor, r.seconds.solve, r.refinement_steps);
+  std::printf(
+      "Dong grid 40^3: f = %.5f  C11 = %.6f  C12 = %.6f  C44 = %.6f  C55 = %.6f  C66 = %.6f"
+      "  (dofs %d, assemble %.2f s, factor %.2f s, solve %.2f s, refinements %d)\n",
+      r.volume_fraction, c(0, 0), c(0, 1), c(3, 3), c(4, 4), c(5, 5), r.dofs, r.seconds.assemble,
+      r.seconds.factor, r.seconds.solve, r.refinement_steps);
   EXPECT_NEAR(r.volume_fraction, 0.085, 0.001);  // they print "8.5%"; the voxel count gives 8.55 %
   EXPECT_NEAR(c(0, 0), 7.1876, 0.005 * 7.1876);
   EXPECT_NEAR(c(0, 1), 0.3875, 0.005 * 0.3875);
