@@ -30,6 +30,8 @@ TARGETS = {
     "BM_FaceCurvature": ("principal curvatures bunny00", None),
     "precompute/bunny00": ("heat geodesic precompute bunny00", 2000),
     "query/bunny00": ("heat geodesic query bunny00", 50),
+    "homogenize/30/6/iterations:1": ("P2-tet homogenization, cross lattice, ~67k tets", 4700),
+    "homogenize/36/7/iterations:1": ("P2-tet homogenization, cross lattice, ~110k tets", 9500),
 }
 
 
@@ -59,11 +61,15 @@ for name in sorted(os.listdir(results_dir)):
     with open(os.path.join(results_dir, name)) as f:
         doc = json.load(f)
     for b in doc["benchmarks"]:
-        if b.get("aggregate_name") != "median":
+        # Single-iteration benchmarks (heavy ones) have no aggregates: take the lone run.
+        if b.get("aggregate_name", "median") != "median" or (b.get("run_type") == "iteration" and b.get("repetitions", 1) > 1):
             continue
         run = b["run_name"]
         label, target = TARGETS.get(run, (run, None))
         ms = b["real_time"] * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
+        extra = {k: b[k] for k in ("tets", "dofs", "peak_MiB", "factor_s") if k in b}
+        if extra:
+            label += " (" + ", ".join(f"{k} {v:.4g}" for k, v in extra.items()) + ")"
         rows.append((label, ms, target))
 
 
@@ -87,7 +93,8 @@ commit = subprocess.run(["git", "-C", root, "rev-parse", "--short=12", "HEAD"], 
                         text=True).stdout.strip()
 print()
 print(f"## {time.strftime('%Y-%m-%d %H:%M')} · commit {commit} · {cpu_model()} · {os.cpu_count()} cores")
-print(f"BLAS: {blas()} · median of {reps} runs")
+print(f"BLAS: {blas()} · median of {reps} runs · load average before the run "
+      f"{os.environ.get('LOAD_BEFORE', '?')} (other work on the 2 cores inflates wall times)")
 print()
 print("| benchmark | median ms | target ms | median / target |")
 print("|---|---:|---:|---:|")

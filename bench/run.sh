@@ -8,11 +8,12 @@ cd "$here"
 reps=${1:-5}
 bash scripts/setup.sh
 bash scripts/build.sh "$here/build-bench" -DFABKIT_BUILD_BENCH=ON -DFABKIT_BUILD_TESTS=OFF >/dev/null
+load=$(cut -d" " -f1 /proc/loadavg)
 results=$(mktemp -d)
-for b in bench_io bench_field bench_geodesic; do
+for b in bench_io bench_field bench_geodesic bench_texture; do
   echo "bench: $b" >&2
   "$here/build-bench/bench/$b" --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
     --benchmark_format=json >"$results/$b.json"
 done
-python3 "$here/bench/report.py" "$results" "$here/build-bench/apps/fabkit/fabkit" "$reps" >>"$here/BENCHMARKS.md"
+LOAD_BEFORE=$load python3 "$here/bench/report.py" "$results" "$here/build-bench/apps/fabkit/fabkit" "$reps" >>"$here/BENCHMARKS.md"
 echo "bench: appended to BENCHMARKS.md" >&2

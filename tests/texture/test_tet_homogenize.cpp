@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
@@ -165,6 +166,45 @@ TEST(TetHomogenize, RejectsNonPeriodicAndDisconnectedCells) {
   EXPECT_THROW(read_tet_mesh(dir + "/bad.msh"), InputError);
   std::ofstream(dir + "/trunc.mesh") << "MeshVersionFormatted 2\nDimension 3\nVertices\n4\n0 0 0 0\n";
   EXPECT_THROW(read_tet_mesh(dir + "/trunc.mesh"), InputError);
+}
+
+}  // namespace
+}  // namespace fabkit::texture
+
+#include "texture/voxel_homogenize.h"
+
+namespace fabkit::texture {
+namespace {
+
+// The two homogenizers share no code beyond the sparse solver: on the same piecewise-constant
+// geometry, P2 tets on a coarse grid and trilinear hexahedra on finer grids must approach one
+// limit. Geometry: three orthogonal bars of width 1/3 of the cell (a cubic cross).
+TEST(TetHomogenize, AgreesWithTheIndependentVoxelSolverAsItRefines) {
+  auto cross = [](int n) {
+    return [n](int i, int j, int k) {
+      auto in = [n](int a) { return a >= n / 3 && a < 2 * n / 3; };
+      return in(i) + in(j) + in(k) >= 2;
+    };
+  };
+  const TetMesh tets = voxel_tet_mesh(grid(6, 6, 6, cross(6)), 6, 6, 6, 1.0);
+  const Matrix6 c_tet = homogenize_tets(tets).stiffness;
+  // Seen when written (MPa): tet n=3 C11 26.03 C44 2.139, n=6 25.68 / 2.015; voxel n=6 27.28 /
+  // 2.724, n=12 26.28 / 2.251, n=24 25.80 / 2.064 -- both conforming, both converge from above.
+  double previous_gap = 1e300;
+  for (int n : {6, 12, 24}) {
+    VoxelGrid g;
+    g.nx = g.ny = g.nz = n;
+    g.solid = grid(n, n, n, cross(n));
+    VoxelHomogenizeOptions o;
+    o.youngs_modulus = kE;
+    o.poisson_ratio = kNu;
+    const Matrix6 c_vox = homogenize_voxels(g, o).stiffness;
+    const double gap = std::abs(c_vox(0, 0) - c_tet(0, 0)) / c_tet(0, 0) +
+                       std::abs(c_vox(3, 3) - c_tet(3, 3)) / c_tet(3, 3);
+    EXPECT_LT(gap, previous_gap) << "n = " << n;  // the voxel solver closes in on the tet result
+    previous_gap = gap;
+  }
+  EXPECT_LT(previous_gap, 0.03);
 }
 
 }  // namespace
