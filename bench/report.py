@@ -86,6 +86,8 @@ rows.append(("fabkit info bunny00 (end to end, incl. self-intersections)",
              timed(["info", os.path.join(data, "bunny00.off"), "--json"], reps), None))
 rows.append(("fabkit repair cow (end to end)",
              timed(["repair", "-q", os.path.join(data, "cow.off"), "-o", "/tmp/fabkit-bench-cow.off"], reps), None))
+rows.append(("fabkit texture enumerate (end to end, 1 205 topologies)",
+             timed(["texture", "enumerate", "-q", "-o", "/tmp/fabkit-bench-enum"], reps), 30000))
 rows.append(("fabkit repair lion (end to end)",
              timed(["repair", "-q", os.path.join(data, "lion.off"), "-o", "/tmp/fabkit-bench-lion.off"], reps), None))
 
