@@ -10,4 +10,8 @@ namespace fabkit {
 //! on non-finite numbers and on values <= 0.
 double parse_length_mm(const std::string& text, const std::string& what = "length");
 
+//! Parses a stiffness and returns MPa: a number followed by Pa, kPa, MPa or GPa (no unit: MPa).
+//! Throws InputError naming `what` on anything else, on non-finite values and on values <= 0.
+double parse_modulus_mpa(const std::string& text, const std::string& what = "modulus");
+
 }  // namespace fabkit

@@ -190,3 +190,53 @@ TEST(Cli, TextureEnumerateReportsEveryStage) {
 
 }  // namespace
 }  // namespace fabkit
+
+namespace fabkit {
+namespace {
+
+// One voxel split into 6 tets around its diagonal, as a Gmsh 2.2 file written here by hand.
+std::string kuhn_cube_msh(bool break_periodicity) {
+  std::string s = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n8\n";
+  for (int v = 0; v < 8; ++v) {
+    double x = v & 1, y = (v >> 1) & 1, z = (v >> 2) & 1;
+    if (break_periodicity && v == 7) x = 0.9;
+    s += std::to_string(v + 1) + " " + std::to_string(2 * x) + " " + std::to_string(2 * y) + " " + std::to_string(2 * z) + "\n";
+  }
+  s += "$EndNodes\n$Elements\n6\n";
+  const int orders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int t = 0; t < 6; ++t) {
+    int c = 0;
+    s += std::to_string(t + 1) + " 4 2 0 1 1";
+    for (int step = 0; step < 3; ++step) {
+      c |= 1 << orders[t][step];
+      s += " " + std::to_string(c + 1);
+    }
+    s += "\n";
+  }
+  return s + "$EndElements\n";
+}
+
+TEST(Cli, TextureHomogenizeReadsAGmshCellMadeElsewhere) {
+  const std::string d = testing::temp_dir();
+  write_file(d + "/cube.msh", kuhn_cube_msh(false));
+  const RunResult r = run("texture homogenize -q " + d + "/cube.msh -o " + d + "/h --E 0.2GPa --nu 0.3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = nlohmann::json::parse(slurp(d + "/h/report.json"))["results"]["stats"];
+  // A full cell is the base material itself: E, nu and G = E / (2 (1 + nu)) on every axis.
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(stats["E"][a].get<double>(), 200.0, 1e-8);
+    EXPECT_NEAR(stats["nu"][a].get<double>(), 0.3, 1e-10);
+    EXPECT_NEAR(stats["G"][a].get<double>(), 200.0 / 2.6, 1e-8);
+  }
+  EXPECT_NEAR(stats["volume_fraction"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(stats["anisotropy"].get<double>(), 1.0, 1e-9);
+  write_file(d + "/broken.msh", kuhn_cube_msh(true));
+  const RunResult bad = run("texture homogenize -q " + d + "/broken.msh -o " + d + "/b");
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_EQ(count_lines(bad.err), 1) << bad.err;
+  EXPECT_NE(bad.err.find("broken.msh"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(d + "/b"));
+}
+
+}  // namespace
+}  // namespace fabkit

@@ -100,6 +100,14 @@ TEST(Units, LengthsWithUnits) {
     EXPECT_THROW(parse_length_mm(bad, "--size"), InputError) << bad;
 }
 
+TEST(Units, ModuliWithUnits) {
+  EXPECT_DOUBLE_EQ(parse_modulus_mpa("200MPa"), 200.0);
+  EXPECT_DOUBLE_EQ(parse_modulus_mpa("0.2GPa"), 200.0);
+  EXPECT_DOUBLE_EQ(parse_modulus_mpa("200"), 200.0);
+  EXPECT_DOUBLE_EQ(parse_modulus_mpa("1500kPa"), 1.5);
+  for (const char* bad : {"", "MPa", "-1MPa", "3 MPa", "3psi"}) EXPECT_THROW(parse_modulus_mpa(bad, "--E"), InputError) << bad;
+}
+
 TEST(Report, Sha256MatchesFips180Vectors) {
   EXPECT_EQ(sha256(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(sha256("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
