@@ -1,5 +1,6 @@
 // Periodic homogenization of a tetrahedral cell mesh with quadratic (10-node) tetrahedra
-// (thesis §5.4, eqs. 5.5 and 5.7): the six cell problems share one Cholesky factorization.
+// (thesis §5.4, eqs. 5.5 and 5.7): the six cell problems share one Cholesky factorization, or,
+// for large cells, one two-level preconditioned conjugate-gradient solve.
 #pragma once
 
 #include <Eigen/Core>
@@ -10,6 +11,13 @@ namespace fabkit::texture {
 
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
+//! How the six cell problems are solved.
+enum class TetSolver {
+  kAuto,       //!< kDirect below TetHomogenizationOptions::direct_max_dofs, else kIterative
+  kDirect,     //!< one sparse Cholesky factorization of the full P2 stiffness (exact, memory-hungry)
+  kIterative,  //!< conjugate gradients with a two-level (P1 coarse space + block Jacobi) preconditioner
+};
+
 struct TetHomogenizationOptions {
   double youngs_modulus_mpa = 200.0;  //!< base material, thesis §5.2 "Base Material"
   double poisson_ratio = 0.35;
@@ -18,6 +26,12 @@ struct TetHomogenizationOptions {
   Vec3 cell_max = Vec3::Zero();
   //! Nodes closer than this fraction of the cell size are the same periodic node.
   double periodic_tolerance = 1e-6;
+  TetSolver solver = TetSolver::kAuto;
+  int direct_max_dofs = 30000;  //!< kAuto switches to kIterative above this many dofs
+  //! kIterative stops a column when ‖F − K X‖ ≤ tolerance · ‖F‖. C^H is an energy, so its relative
+  //! error is of the order of the square of this.
+  double iterative_tolerance = 1e-10;
+  int max_iterations = 2000;  //!< kIterative throws InternalError beyond this
 };
 
 struct TetHomogenizationResult {
@@ -28,8 +42,10 @@ struct TetHomogenizationResult {
   int tets = 0;
   int nodes = 0;        //!< quadratic nodes after periodic identification
   int dofs = 0;
+  bool iterative = false;  //!< which solver ran (see TetSolver)
+  int iterations = 0;      //!< conjugate-gradient iterations of the slowest column (0 when direct)
   double seconds_setup = 0.0;
-  double seconds_factor = 0.0;
+  double seconds_factor = 0.0;  //!< full factorization, or the coarse one of the iterative solver
   double seconds_solve = 0.0;
 };
 
