@@ -71,7 +71,9 @@ int run_field(const FieldArgs& args, const GlobalOptions& global) {
   RepairSummary repair;
   {
     auto stage = report.stage("validate", &progress);
-    mesh = prepare_input(mesh, args.mesh, mode, &repair);
+    RepairOptions options;
+    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
+    mesh = prepare_input(mesh, args.mesh, mode, &repair, options);
   }
   report.results()["repair"] = to_json(repair);
   for (const std::string& a : repair.actions) progress.message("repair: " + a);

@@ -38,7 +38,9 @@ int run_repair(const RepairArgs& args, const GlobalOptions& global) {
   RepairResult result;
   {
     auto stage = report.stage("repair", &progress);
-    result = repair_mesh(mesh);
+    RepairOptions options;
+    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
+    result = repair_mesh(mesh, options);
   }
   report.results() = to_json(result.summary);
   const RepairSummary& s = result.summary;

@@ -3,6 +3,7 @@
 // pipeline calls through prepare_input(); `fabkit repair` exposes it directly.
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "core/mesh.h"
@@ -27,6 +28,8 @@ struct RepairOptions {
   double wrap_offset_fraction = 1.0 / 3000.0;
   //! Hausdorff samples per unit area are chosen so about this many points are taken per mesh.
   int hausdorff_samples = 200000;
+  //! Called with the fraction done (rough) and the step's name, for progress output.
+  std::function<void(double, const char*)> on_progress;
 };
 
 struct RepairSummary {

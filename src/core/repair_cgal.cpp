@@ -200,6 +200,10 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
   if (input.faces.empty()) throw InputError("mesh has no faces");
   const double diagonal = s.before.bbox.diagonal();
 
+  auto step = [&](double fraction, const char* what) {
+    if (opt.on_progress) opt.on_progress(fraction, what);
+  };
+  step(0.0, "cleaning");
   // 1. Soup clean-up: duplicate points, degenerate and duplicate polygons, isolated points.
   std::vector<Point> points;
   points.reserve(input.positions.size());
@@ -230,6 +234,7 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
   s.removed_components = remove_debris(sm, opt.min_component_area_fraction);
   if (s.removed_components) add(s, "removed " + std::to_string(s.removed_components) + " tiny components");
 
+  step(0.1, "filling holes");
   // 4. Stitch coincident borders, then fill holes.
   if (!CGAL::is_closed(sm)) {
     const std::size_t stitched = PMP::stitch_borders(sm);
@@ -238,6 +243,7 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
     if (s.holes_filled) add(s, "filled " + std::to_string(s.holes_filled) + " holes");
   }
 
+  step(0.3, "self-intersections");
   // 5. Self-intersections. Two candidates, and the one that keeps the input surface closest wins:
   // local remeshing of the intersecting regions (CGAL's experimental remove_self_intersections,
   // detail elsewhere untouched) and, when that fails or moves the surface by more than
@@ -282,6 +288,7 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
     }
   }
   if (!have || deviation > tolerance) {
+    step(0.5, "alpha wrap");
     // Wrap the hole-filled surface when it is closed (wrapping an open soup would give a
     // double-sided sheet), else the cleaned soup.
     SurfaceMesh wrap;
@@ -314,6 +321,7 @@ RepairResult repair_mesh(const Mesh& input, const RepairOptions& opt) {
     check = mesh_info(result.mesh);
   }
   s.after = check;
+  step(0.9, "measuring");
   if (s.changed()) {
     s.hausdorff_mm = deviation;
     s.hausdorff_input_to_result_mm = one_sided_hausdorff(input, result.mesh, opt.hausdorff_samples);

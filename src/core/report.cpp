@@ -124,11 +124,18 @@ Progress::Progress(bool quiet) : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0)
 
 void Progress::begin_stage(const std::string& name) {
   stage_ = name;
+  detail_.clear();
   start_ = std::chrono::steady_clock::now();
   last_decile_ = -1;
   if (quiet_) return;
   if (tty_) std::cerr << "\r\033[K" << name << " ..." << std::flush;
   else std::cerr << "fabkit: " << name << " ...\n";
+}
+
+void Progress::update(double fraction, const std::string& detail) {
+  if (detail != detail_) last_decile_ = -1;  // a new step gets its own line off a terminal
+  detail_ = detail;
+  update(fraction);
 }
 
 void Progress::update(double fraction) {
@@ -137,12 +144,12 @@ void Progress::update(double fraction) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const int pct = static_cast<int>(100.0 * fraction);
   if (tty_) {
-    std::cerr << "\r\033[K" << stage_ << " " << pct << "%";
+    std::cerr << "\r\033[K" << stage_ << (detail_.empty() ? "" : ": " + detail_) << " " << pct << "%";
     if (fraction > 0.02) std::cerr << " ETA " << static_cast<int>(elapsed * (1.0 - fraction) / fraction + 0.5) << "s";
     std::cerr << std::flush;
   } else if (pct / 10 > last_decile_) {
     last_decile_ = pct / 10;
-    std::cerr << "fabkit: " << stage_ << " " << pct << "%\n";
+    std::cerr << "fabkit: " << stage_ << (detail_.empty() ? "" : ": " + detail_) << " " << pct << "%\n";
   }
 }
 

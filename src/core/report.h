@@ -18,6 +18,8 @@ class Progress {
   explicit Progress(bool quiet = false);
   void begin_stage(const std::string& name);
   void update(double fraction);  //!< fraction of the current stage in [0, 1]
+  //! The same, naming what the stage is doing now ("repair: alpha wrap 50 %").
+  void update(double fraction, const std::string& detail);
   void end_stage();
   void abandon_stage();  //!< ends the current stage silently (it failed; the error says why)
   void message(const std::string& line);  //!< a plain informational line (not when quiet)
@@ -27,6 +29,7 @@ class Progress {
   bool quiet_;
   bool tty_;
   std::string stage_;
+  std::string detail_;
   std::chrono::steady_clock::time_point start_;
   int last_decile_ = -1;
 };
