@@ -29,6 +29,7 @@ void homogenize(benchmark::State& state) {
   state.counters["setup_s"] = r.seconds_setup;
   state.counters["factor_s"] = r.seconds_factor;
   state.counters["solve_s"] = r.seconds_solve;
+  state.counters["iterations"] = r.iterations;
   state.counters["peak_MiB"] = usage.ru_maxrss / 1024.0;
 }
 

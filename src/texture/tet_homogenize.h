@@ -40,12 +40,14 @@ struct TetHomogenizationResult {
   Matrix6 stiffness = Matrix6::Zero();
   double volume_fraction = 0.0;
   int tets = 0;
-  int nodes = 0;        //!< quadratic nodes after periodic identification
+  int nodes = 0;  //!< quadratic nodes after periodic identification
   int dofs = 0;
   bool iterative = false;  //!< which solver ran (see TetSolver)
   int iterations = 0;      //!< conjugate-gradient iterations of the slowest column (0 when direct)
   double seconds_setup = 0.0;
-  double seconds_factor = 0.0;  //!< full factorization, or the coarse one of the iterative solver
+  //! The full factorization, or the wait for the coarse one of the iterative solver (built on a
+  //! second thread during the setup), so setup + factor + solve is the wall time.
+  double seconds_factor = 0.0;
   double seconds_solve = 0.0;
 };
 

@@ -89,9 +89,13 @@ TEST(TetHomogenize, CubicLatticeIsCubicSymmetricPositiveDefiniteAndBelowHashinSh
   EXPECT_NEAR(c(1, 2), c(0, 1), 1e-6 * s);
   EXPECT_NEAR(c(4, 4), c(3, 3), 1e-6 * s);
   EXPECT_NEAR(c(5, 5), c(3, 3), 1e-6 * s);
-  for (int i = 0; i < 6; ++i)
-    for (int j = 3; j < 6; ++j)
-      if (i != j) EXPECT_NEAR(c(i, j), 0.0, 1e-6 * s);
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 3; j < 6; ++j) {
+      if (i != j) {
+        EXPECT_NEAR(c(i, j), 0.0, 1e-6 * s);
+      }
+    }
+  }
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6>(c).eigenvalues().minCoeff(), 0.0);
   // Hashin–Shtrikman upper bounds for a porous solid (void second phase), Hashin & Shtrikman 1963.
   const double f = r.volume_fraction;
@@ -151,6 +155,42 @@ TEST(TetHomogenize, GmshFilesFromDiskGiveTheSameTensor) {
     EXPECT_EQ(read.tets.size(), m.tets.size()) << name;
     EXPECT_LE((homogenize_tets(read, o).stiffness - direct).norm(), 1e-9 * direct.norm()) << name;
   }
+}
+
+TEST(TetHomogenize, IterativeSolverMatchesTheDirectOne) {
+  // A cubic cross on 8^3 voxels (~3k tets, ~14k dofs): small enough to factor, big enough that
+  // the two-level preconditioner has a real coarse space.
+  auto cross = [](int i, int j, int k) {
+    auto in = [](int a) { return a >= 3 && a < 5; };
+    return in(i) + in(j) + in(k) >= 2;
+  };
+  const TetMesh m = voxel_tet_mesh(grid(8, 8, 8, cross), 8, 8, 8, 1.0);
+  TetHomogenizationOptions o;
+  o.solver = TetSolver::kDirect;
+  const auto direct = homogenize_tets(m, o);
+  o.solver = TetSolver::kIterative;
+  const auto iterative = homogenize_tets(m, o);
+  EXPECT_FALSE(direct.iterative);
+  EXPECT_EQ(direct.iterations, 0);
+  EXPECT_TRUE(iterative.iterative);
+  EXPECT_GT(iterative.iterations, 0);
+  EXPECT_LT(iterative.iterations, 300);
+  EXPECT_LE((iterative.stiffness - direct.stiffness).norm(), 1e-7 * direct.stiffness.norm());
+  EXPECT_EQ(iterative.dofs, direct.dofs);
+  // kAuto picks the iterative solver above direct_max_dofs.
+  o.solver = TetSolver::kAuto;
+  o.direct_max_dofs = 1000;
+  const auto automatic = homogenize_tets(m, o);
+  EXPECT_TRUE(automatic.iterative);
+  EXPECT_LE((automatic.stiffness - direct.stiffness).norm(), 1e-7 * direct.stiffness.norm());
+}
+
+TEST(TetHomogenize, IterativeSolverRejectsDisconnectedCells) {
+  auto two = [](int, int j, int k) { return (j == 0 && k == 0) || (j == 2 && k == 2); };
+  const TetMesh apart = voxel_tet_mesh(grid(2, 4, 4, two), 2, 4, 4, 1.0);
+  TetHomogenizationOptions o = unit_cell();
+  o.solver = TetSolver::kIterative;
+  EXPECT_THROW(homogenize_tets(apart, o), InputError);
 }
 
 TEST(TetHomogenize, RejectsNonPeriodicAndDisconnectedCells) {
