@@ -18,19 +18,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Isotropic stiffness in Voigt order xx, yy, zz, yz, zx, xy with engineering shear strains.
-Matrix6 isotropic(double e, double nu) {
-  const double lambda = e * nu / ((1 + nu) * (1 - 2 * nu));
-  const double mu = e / (2 * (1 + nu));
-  Matrix6 c = Matrix6::Zero();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) c(i, j) = lambda;
-    c(i, i) = lambda + 2 * mu;
-    c(3 + i, 3 + i) = mu;
-  }
-  return c;
-}
-
 // Local P2 node k >= 4 sits on the edge (kEdge[k-4][0], kEdge[k-4][1]).
 constexpr int kEdge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
@@ -436,7 +423,7 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
   BlockLower k(elem, n_nodes);
 
   // Element matrices with the 4-point degree-2 rule (exact: gradients of P2 are linear).
-  const Matrix6 c = isotropic(opt.youngs_modulus_mpa, opt.poisson_ratio);
+  const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
   const double lambda = c(0, 1), mu = c(3, 3);
   const double qa = 0.5854101966249685, qb = 0.1381966011250105;
   Block6 load = Block6::Zero(n_dofs, 6);
@@ -577,7 +564,7 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
     result.seconds_solve = seconds_since(t2);
   }
   // C^H = (1/|Y|)(|Y_s| C − χᵀ F): eq. 5.7 expanded with the discrete equilibrium K χ = F.
-  Matrix6 ch = (solid_volume * c - chi.transpose() * load) / cell_volume;
+  Matrix6d ch = (solid_volume * c - chi.transpose() * load) / cell_volume;
   result.stiffness = 0.5 * (ch + ch.transpose());
   result.iterative = iterative;
   result.volume_fraction = solid_volume / cell_volume;

@@ -5,11 +5,10 @@
 
 #include <Eigen/Core>
 
+#include "texture/elasticity.h"  // Matrix6d and the Voigt convention
 #include "texture/tet_mesh.h"
 
 namespace fabkit::texture {
-
-using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
 //! How the six cell problems are solved.
 enum class TetSolver {
@@ -37,7 +36,7 @@ struct TetHomogenizationOptions {
 struct TetHomogenizationResult {
   //! Homogenized stiffness, Voigt order xx, yy, zz, yz, zx, xy with engineering shear strains,
   //! so C(3,3) = C_yzyz (= G for an isotropic material). MPa.
-  Matrix6 stiffness = Matrix6::Zero();
+  Matrix6d stiffness = Matrix6d::Zero();
   double volume_fraction = 0.0;
   int tets = 0;
   int nodes = 0;  //!< quadratic nodes after periodic identification

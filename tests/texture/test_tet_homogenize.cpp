@@ -36,7 +36,7 @@ TEST(TetHomogenize, FullCellIsTheBaseMaterial) {
   const TetMesh m = voxel_tet_mesh(grid(2, 2, 2, [](int, int, int) { return true; }), 2, 2, 2, 1.0);
   const auto r = homogenize_tets(m);
   const double lambda = kE * kNu / ((1 + kNu) * (1 - 2 * kNu)), mu = kE / (2 * (1 + kNu));
-  Matrix6 expected = Matrix6::Zero();
+  Matrix6d expected = Matrix6d::Zero();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) expected(i, j) = lambda;
     expected(i, i) = lambda + 2 * mu;
@@ -51,7 +51,7 @@ TEST(TetHomogenize, LaminateNormalToZFollowsTheClosedForm) {
   const TetMesh m = voxel_tet_mesh(grid(2, 2, 4, [](int, int, int k) { return k == 1 || k == 2; }), 2, 2, 4, 1.0);
   const auto r = homogenize_tets(m, unit_cell());
   const double f = 0.5, g = kE / (2 * (1 + kNu));
-  const Matrix6& c = r.stiffness;
+  const Matrix6d& c = r.stiffness;
   const double c11 = f * kE / (1 - kNu * kNu);
   EXPECT_NEAR(c(0, 0), c11, 1e-6 * c11);
   EXPECT_NEAR(c(1, 1), c11, 1e-6 * c11);
@@ -69,7 +69,7 @@ TEST(TetHomogenize, BarAlongXOnlyCarriesAxialLoad) {
   const auto r = homogenize_tets(m, unit_cell());
   const double f = 0.25;
   EXPECT_NEAR(r.stiffness(0, 0), f * kE, 1e-6 * f * kE);
-  Matrix6 rest = r.stiffness;
+  Matrix6d rest = r.stiffness;
   rest(0, 0) = 0.0;
   EXPECT_LE(rest.cwiseAbs().maxCoeff(), 1e-6 * f * kE);
 }
@@ -82,7 +82,7 @@ TEST(TetHomogenize, CubicLatticeIsCubicSymmetricPositiveDefiniteAndBelowHashinSh
   };
   const TetMesh m = voxel_tet_mesh(grid(5, 5, 5, cross), 5, 5, 5, 1.0);
   const auto r = homogenize_tets(m);
-  const Matrix6& c = r.stiffness;
+  const Matrix6d& c = r.stiffness;
   const double s = c(0, 0);
   for (int i = 1; i < 3; ++i) EXPECT_NEAR(c(i, i), s, 1e-6 * s);
   EXPECT_NEAR(c(0, 2), c(0, 1), 1e-6 * s);
@@ -96,7 +96,7 @@ TEST(TetHomogenize, CubicLatticeIsCubicSymmetricPositiveDefiniteAndBelowHashinSh
       }
     }
   }
-  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6>(c).eigenvalues().minCoeff(), 0.0);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6d>(c).eigenvalues().minCoeff(), 0.0);
   // Hashin–Shtrikman upper bounds for a porous solid (void second phase), Hashin & Shtrikman 1963.
   const double f = r.volume_fraction;
   const double k0 = kE / (3 * (1 - 2 * kNu)), g0 = kE / (2 * (1 + kNu));
@@ -149,7 +149,7 @@ TEST(TetHomogenize, GmshFilesFromDiskGiveTheSameTensor) {
   TetHomogenizationOptions o;
   o.cell_min = Vec3::Zero();
   o.cell_max = Vec3::Constant(5.0);
-  const Matrix6 direct = homogenize_tets(m, o).stiffness;
+  const Matrix6d direct = homogenize_tets(m, o).stiffness;
   for (const char* name : {"/cell.msh", "/cell_bin.msh", "/cell.mesh"}) {
     const TetMesh read = read_tet_mesh(dir + name);
     EXPECT_EQ(read.tets.size(), m.tets.size()) << name;
@@ -227,7 +227,7 @@ TEST(TetHomogenize, AgreesWithTheIndependentVoxelSolverAsItRefines) {
     };
   };
   const TetMesh tets = voxel_tet_mesh(grid(6, 6, 6, cross(6)), 6, 6, 6, 1.0);
-  const Matrix6 c_tet = homogenize_tets(tets).stiffness;
+  const Matrix6d c_tet = homogenize_tets(tets).stiffness;
   // Seen when written (MPa): tet n=3 C11 26.03 C44 2.139, n=6 25.68 / 2.015; voxel n=6 27.28 /
   // 2.724, n=12 26.28 / 2.251, n=24 25.80 / 2.064 -- both conforming, both converge from above.
   double previous_gap = 1e300;
@@ -238,7 +238,7 @@ TEST(TetHomogenize, AgreesWithTheIndependentVoxelSolverAsItRefines) {
     VoxelHomogenizeOptions o;
     o.youngs_modulus = kE;
     o.poisson_ratio = kNu;
-    const Matrix6 c_vox = homogenize_voxels(g, o).stiffness;
+    const Matrix6d c_vox = homogenize_voxels(g, o).stiffness;
     const double gap = std::abs(c_vox(0, 0) - c_tet(0, 0)) / c_tet(0, 0) +
                        std::abs(c_vox(3, 3) - c_tet(3, 3)) / c_tet(3, 3);
     EXPECT_LT(gap, previous_gap) << "n = " << n;  // the voxel solver closes in on the tet result
