@@ -251,6 +251,22 @@ void add_fan(Mesh& mesh, const std::vector<int>& poly) {
   for (size_t i = 1; i + 1 < poly.size(); ++i) mesh.faces.push_back({poly[0], poly[i], poly[i + 1]});
 }
 
+// Reads the `n` vertex indices of face `f` (OFF and ascii PLY share this layout), checks them
+// against `nv`, and appends the face as a fan.
+void read_indexed_face(TextCursor& in, Mesh& mesh, long long f, long long n, long long nv, std::vector<int>& poly) {
+  if (n < 3) in.error("face " + std::to_string(f) + " has " + std::to_string(n) + " vertices; at least 3 are needed");
+  poly.clear();
+  for (long long k = 0; k < n; ++k) {
+    const long long v = in.read_int("vertex index");
+    if (v < 0 || v >= nv) {
+      in.error("face " + std::to_string(f) + ": vertex index " + std::to_string(v) + " out of range [0, " +
+               std::to_string(nv) + ")");
+    }
+    poly.push_back(static_cast<int>(v));
+  }
+  add_fan(mesh, poly);
+}
+
 void require_faces(const Mesh& mesh, const std::string& path) {
   if (mesh.faces.empty()) fail(path, "no faces (a triangle mesh is expected, not a point cloud)");
 }
@@ -317,17 +333,7 @@ Mesh read_off(const std::string& path, std::string_view text) {
                " faces the header declares");
     }
     const long long n = in.read_int("face vertex count");
-    if (n < 3) in.error("face " + std::to_string(f) + " has " + std::to_string(n) + " vertices; at least 3 are needed");
-    poly.clear();
-    for (long long k = 0; k < n; ++k) {
-      const long long v = in.read_int("vertex index");
-      if (v < 0 || v >= nv) {
-        in.error("face " + std::to_string(f) + ": vertex index " + std::to_string(v) +
-                 " out of range [0, " + std::to_string(nv) + ")");
-      }
-      poly.push_back(static_cast<int>(v));
-    }
-    add_fan(mesh, poly);
+    read_indexed_face(in, mesh, f, n, nv, poly);
     in.next_line();  // per-face colour, if any
   }
   if (in.skip_empty_lines()) {
@@ -749,20 +755,7 @@ void read_ply_ascii(const std::string& path, std::string_view data, const PlyHea
         const long long count = in.read_int("list length");
         if (count < 0) in.error("negative list length");
         if (is_face && prop.role == kRoleIndices) {
-          if (count < 3) {
-            in.error("face " + std::to_string(item) + " has " + std::to_string(count) +
-                     " vertices; at least 3 are needed");
-          }
-          poly.clear();
-          for (long long k = 0; k < count; ++k) {
-            const long long v = in.read_int("vertex index");
-            if (v < 0 || v >= nv) {
-              in.error("face " + std::to_string(item) + ": vertex index " + std::to_string(v) +
-                       " out of range [0, " + std::to_string(nv) + ")");
-            }
-            poly.push_back(static_cast<int>(v));
-          }
-          add_fan(mesh, poly);
+          read_indexed_face(in, mesh, item, count, nv, poly);
         } else {
           for (long long k = 0; k < count; ++k) in.read_double(prop.name.c_str());
         }
