@@ -1,0 +1,107 @@
+// Inflation of a wire network into the solid of one period cell and its periodic tetrahedral
+// mesh (thesis §5.4 "FEM implementation"; issue 3 §4–5).
+//
+// Geometry. Every bar is the convex hull of the two spheres at its ends (a "round cone"), with
+// radius thickness/2 at each end; nodes are the union of the bars meeting there. This is the
+// solid STRUT (§5.4, [Har08]) builds from polygons, with round instead of polygonal sections and
+// sphere unions instead of the per-node convex hulls: closed, and its boundary is defined for
+// any overlapping arrangement without boolean operations, which is why it is used here.
+//
+// Mesh. The material is meshed only in the base tetrahedron T = {1 ≥ x ≥ y ≥ z ≥ 0} (the
+// fundamental domain of O_h, symmetry.h) and the result is mirrored by the 48 elements of O_h:
+// - background: the 24-tet split of a cubic grid (resolution intervals across the cell), which
+//   is O_h-invariant and contains T as a union of its tets;
+// - surface: isosurface stuffing of the signed distance to the bars (vertices closer than
+//   `snap_fraction` of an edge to the surface are moved onto it, the remaining crossing tets
+//   are cut, prisms and pyramids split by the smallest-vertex-id rule); vertices on a mirror
+//   plane of T only move within it;
+// - the 48 mirror images are exact (signed coordinate permutations), and a mirror fixes its
+//   plane pointwise, so the images conform, the mesh is exactly O_h-symmetric, and opposite cell
+//   faces carry identical triangulations (x = −1 is the mirror image of x = 1).
+// Requires an O_h-symmetric network (every pattern of pattern.h is one).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "core/mesh.h"
+#include "texture/pattern.h"
+#include "texture/tet_mesh.h"
+
+namespace fabkit::texture {
+
+//! A bar: the convex hull of the spheres (a, ra) and (b, rb). Cell units.
+struct Strut {
+  Vec3 a, b;
+  double ra = 0.0, rb = 0.0;
+};
+
+//! Signed distance from p to a round cone (negative inside; exact outside, a lower bound on
+//! the depth inside).
+double round_cone_distance(const Vec3& p, const Strut& s);
+
+//! The bars of a wire network in cell units (radius = thickness/2 scaled to cell units at the
+//! network's cell_size_mm), with its periodic images that reach into the cell. InputError if
+//! the network has no thicknesses.
+std::vector<Strut> wire_struts(const WireNetwork& wire);
+
+struct CellMeshOptions {
+  //! Grid intervals across the cell (even; the cell is 2 cell units wide). 0 = automatic: the
+  //! smallest even number with spacing ≤ (thinnest radius) / cells_per_radius, at least 8.
+  int resolution = 0;
+  double cells_per_radius = 1.5;
+  //! Isosurface stuffing: a vertex within this fraction of an edge's length from the surface
+  //! snaps onto it (Labelle & Shewchuk 2007 use 0.2–0.4 for their lattice).
+  double snap_fraction = 0.3;
+  //! A snap is refused if it would leave an incident tet with less than this fraction of its
+  //! background volume (keeps the quality bound; the crossing tets are then cut instead).
+  double min_volume_ratio = 0.1;
+  //! Cell size of the output in mm; 0 = the network's cell_size_mm. Geometry (thicknesses
+  //! included) scales with it.
+  double cell_size_mm = 0.0;
+  std::function<void(double)> progress;  //!< fraction done, optional
+};
+
+struct CellMesh {
+  TetMesh tets;  //!< mm, cell [0, s]³, positively oriented, exactly O_h-symmetric about the centre
+  Mesh surface;  //!< mm: the boundary of `tets` (material surface plus its cuts by the cell faces)
+  double cell_size_mm = 0.0;
+  int resolution = 0;
+  double volume_mm3 = 0.0;
+  double volume_fraction = 0.0;
+  double min_dihedral_deg = 0.0;  //!< over all tets
+  double max_dihedral_deg = 0.0;
+  int snapped_vertices = 0;  //!< in the base tetrahedron
+  int background_tets = 0;   //!< of the grid inside the base tetrahedron
+  int dropped_tets = 0;      //!< cut pieces of zero volume left out (0 in practice)
+  //! Bounded pieces of the tiling's empty space (they do not percolate, so powder or resin could
+  //! not leave them), found on the grid corners; voids thinner than a grid spacing are not seen.
+  int enclosed_voids = 0;
+};
+
+//! Inflates and meshes a wire network. Throws InputError if the network is not O_h-symmetric,
+//! lacks thicknesses, or yields no material.
+CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options = {});
+
+//! Closedness of a triangle surface (each edge in exactly two faces, opposite directions) and
+//! manifoldness at vertices (one fan per vertex).
+struct SurfaceCheck {
+  bool closed = false;
+  bool manifold = false;
+  int boundary_edges = 0;
+  int non_manifold_edges = 0;
+  int non_manifold_vertices = 0;
+  double volume = 0.0;  //!< by the divergence theorem (meaningful when closed)
+};
+SurfaceCheck check_surface(const Mesh& surface);
+
+//! Periodic connectivity of the material: the number of connected pieces of the tiling's
+//! material per cell (1 for a connected texture; opposite-face nodes are one node).
+int material_components(const CellMesh& cell);
+
+//! The closed surface of an nx × ny × nz block of cells: the cells' surfaces side by side, with
+//! the faces shared by neighbouring cells removed (possible because opposite faces of a cell have
+//! identical triangulations). mm, block corner at the origin.
+Mesh tile_surface(const CellMesh& cell, int nx, int ny, int nz);
+
+}  // namespace fabkit::texture
