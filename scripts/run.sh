@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: installs what is missing, builds, then runs `fabkit demo`
-# (a bundled procedural shape) and prints its `fabkit info` report.
+# (a bundled procedural shape) and prints its `fabkit info` report, then the elastic-texture steps:
+# enumerate the pattern topologies, tile a pattern into a printable block, homogenize two patterns.
 # Usage: scripts/run.sh [OUT_DIR]   (default: out/demo)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,3 +15,11 @@ mkdir -p "$(dirname "$out")"
 # Elastic textures: enumerate the 1 205 printable-candidate truss topologies of thesis §5.3.
 "$here/build/apps/fabkit/fabkit" texture enumerate -q -o "$out/texture"
 echo "texture: $(grep -o '"topologies": [0-9]*' "$out/texture/report.json" | head -1) in $out/texture"
+# Inflate, mesh and tile the simple cubic "cross" pattern into a printable 3x3x1 block (STL, 3MF),
+# then its homogenized elasticity and that of the bcc pattern (examples/patterns/).
+"$here/build/apps/fabkit/fabkit" texture tile examples/patterns/cross.json --cells 3x3x1 -o "$out/tile-cross" 2>&1 |
+  tail -n 1
+for p in cross bcc; do
+  "$here/build/apps/fabkit/fabkit" texture homogenize "examples/patterns/$p.json" -o "$out/homogenize-$p" 2>&1 |
+    tail -n 1
+done

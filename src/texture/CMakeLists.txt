@@ -9,6 +9,7 @@ add_library(fabkit_texture STATIC
   tet_mesh.cpp
   tet_homogenize.cpp
   cell_mesh.cpp
+  cubic_homogenize.cpp
 )
 target_include_directories(fabkit_texture PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_options

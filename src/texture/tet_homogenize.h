@@ -58,4 +58,16 @@ struct TetHomogenizationResult {
 //! or if the material does not form one connected periodic solid (singular stiffness).
 TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogenizationOptions& options = {});
 
+//! The same C^H for a cell mesh that is exactly symmetric under the 48 elements of O_h about the
+//! cell centre (every mesh of cell_mesh.h), at a fraction of the cost ("symmetry and periodic
+//! reduction", issue 3 §7). C^H of such a cell is cubic, so C11, C12 and C44 determine it; the
+//! cell problems of the unit strains ε_xx and γ_yz have mirror-symmetric solutions, so each is
+//! solved on the octant x, y, z ≥ centre alone with the mirror conditions on its six faces
+//! (the mirror planes through the centre and, by periodicity, the cell faces):
+//!   ε_xx: u_x = 0 on the x planes, u_y = 0 on the y planes, u_z = 0 on the z planes;
+//!   γ_yz: u_x = 0 on every plane, u_z = 0 on the y planes, u_y = 0 on the z planes.
+//! One eighth of the tets, two direct factorizations (run on two threads). Throws InputError if
+//! the node set is not O_h-symmetric, or as homogenize_tets. `iterations` is 0.
+TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& options = {});
+
 }  // namespace fabkit::texture

@@ -240,3 +240,182 @@ TEST(Cli, TextureHomogenizeReadsAGmshCellMadeElsewhere) {
 
 }  // namespace
 }  // namespace fabkit
+
+namespace fabkit {
+namespace {
+
+std::string pattern_path(const std::string& name) {
+  return std::string(FABKIT_TEST_DATA_DIR) + "/patterns/" + name;
+}
+
+nlohmann::json stats_of(const std::string& folder) {
+  return nlohmann::json::parse(slurp(folder + "/report.json"))["results"]["stats"];
+}
+
+// The simple cubic "cross" (bars from the cell centre to the face centres) as a .wire, [−0.5, 0.5]³.
+const char* kCrossWire =
+    "# simple cubic cross\nv 0 0 0\nv 0.5 0 0\nv -0.5 0 0\nv 0 0.5 0\nv 0 -0.5 0\nv 0 0 0.5\nv 0 0 -0.5\n"
+    "l 1 2\nl 1 3\nl 1 4\nl 1 5\nl 1 6\nl 1 7\n";
+
+TEST(Cli, TextureTileWritesAClosedPrintableBlock) {
+  const std::string d = testing::temp_dir();
+  const RunResult r = run("texture tile " + pattern_path("cross.json") +
+                          " --cells 3x2x1 --cell-size 4mm --resolution 12 -o " + d + "/tile");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("wrote"), std::string::npos) << r.err;
+  for (const char* f : {"tile.stl", "tile.3mf", "preview.glb", "cell.msh", "report.json"})
+    EXPECT_GT(fs::file_size(d + "/tile/" + f), 100u) << f;
+  EXPECT_EQ(slurp(d + "/tile/tile.3mf").substr(0, 2), "PK");  // a zip container
+  const auto report = nlohmann::json::parse(slurp(d + "/tile/report.json"));
+  EXPECT_EQ(report["command"], "texture tile");
+  std::vector<std::string> stages;
+  for (const auto& s : report["stages"]) stages.push_back(s["name"]);
+  EXPECT_EQ(stages, (std::vector<std::string>{"read", "mesh", "tile", "write"}));
+  const auto& stats = report["results"]["stats"];
+  EXPECT_EQ(stats["cells"], nlohmann::json({3, 2, 1}));
+  EXPECT_DOUBLE_EQ(stats["cell_size_mm"].get<double>(), 4.0);
+  EXPECT_EQ(stats["block_size_mm"], nlohmann::json({12.0, 8.0, 4.0}));
+  EXPECT_EQ(stats["resolution"], 12);
+  const auto& cell = stats["cell"];
+  EXPECT_GT(cell["tets"].get<int>(), 0);
+  const double vf = cell["volume_fraction"].get<double>();
+  EXPECT_GT(vf, 0.05);
+  EXPECT_LT(vf, 0.12);
+  EXPECT_GT(cell["min_dihedral_deg"].get<double>(), 0.0);
+  EXPECT_LT(cell["max_dihedral_deg"].get<double>(), 180.0);
+  EXPECT_TRUE(cell.contains("snapped_vertices"));
+  const auto& surface = stats["surface"];
+  EXPECT_EQ(surface["closed"], true);
+  EXPECT_EQ(surface["manifold"], true);
+  EXPECT_NEAR(surface["volume_mm3"].get<double>(), vf * 12.0 * 8.0 * 4.0, 1e-9 * 384.0);
+  // The STL read back by fabkit's own reader: one closed, self-intersection-free solid.
+  const RunResult info = run("info " + d + "/tile/tile.stl --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["watertight"], true);
+  EXPECT_EQ(j["self_intersections"], 0);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_EQ(j["faces"], surface["faces"]);
+  EXPECT_NEAR(j["volume"].get<double>(), surface["volume_mm3"].get<double>(), 1e-4 * 384.0);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(j["bbox"]["max"][k].get<double>() - j["bbox"]["min"][k].get<double>(),
+                stats["block_size_mm"][k].get<double>(), 1e-5);
+}
+
+TEST(Cli, TextureTileReadsAWireWithAThickness) {
+  const std::string d = testing::temp_dir();
+  write_file(d + "/cross.wire", kCrossWire);
+  // The same geometry as cross.json (1 mm bars in a 5 mm cell).
+  const RunResult w = run("texture tile -q " + d +
+                          "/cross.wire --thickness 1mm --cells 1x1x1 --resolution 12 -o " + d + "/w");
+  ASSERT_EQ(w.code, 0) << w.err;
+  const RunResult p =
+      run("texture tile -q " + pattern_path("cross.json") + " --cells 1x1x1 --resolution 12 -o " + d + "/p");
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto sw = stats_of(d + "/w"), sp = stats_of(d + "/p");
+  EXPECT_DOUBLE_EQ(sw["cell_size_mm"].get<double>(), 5.0);
+  EXPECT_EQ(sw["cell"]["tets"], sp["cell"]["tets"]);
+  EXPECT_NEAR(sw["cell"]["volume_fraction"].get<double>(), sp["cell"]["volume_fraction"].get<double>(),
+              1e-12);
+  EXPECT_EQ(sw["surface"]["closed"], true);
+  EXPECT_EQ(sw["surface"]["manifold"], true);
+}
+
+TEST(Cli, TextureHomogenizeMeshesAPattern) {
+  const std::string d = testing::temp_dir();
+  const std::string cross = pattern_path("cross.json");
+  const RunResult r = run("texture homogenize -q " + cross + " --resolution 12 -o " + d + "/h");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = stats_of(d + "/h");
+  for (const char* key :
+       {"C", "S", "E", "nu", "G", "anisotropy", "volume_fraction", "tets", "dofs", "seconds", "cell"})
+    EXPECT_TRUE(stats.contains(key)) << key;
+  for (const char* key : {"setup", "factor", "solve", "mesh"})
+    EXPECT_TRUE(stats["seconds"].contains(key)) << key;
+  const auto& C = stats["C"];
+  const double c11 = C[0][0].get<double>();
+  ASSERT_GT(c11, 0.0);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      EXPECT_NEAR(C[i][j].get<double>(), C[j][i].get<double>(), 1e-9 * c11) << i << j;
+  // Cubic: C11 = C22 = C33, C12 = C23 = C13, C44 = C55 = C66, no coupling of normal and shear.
+  for (int a = 1; a < 3; ++a) {
+    EXPECT_NEAR(C[a][a].get<double>(), c11, 1e-6 * c11);
+    EXPECT_NEAR(C[3 + a][3 + a].get<double>(), C[3][3].get<double>(), 1e-6 * c11);
+  }
+  EXPECT_NEAR(C[1][2].get<double>(), C[0][1].get<double>(), 1e-6 * c11);
+  EXPECT_NEAR(C[0][2].get<double>(), C[0][1].get<double>(), 1e-6 * c11);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 3; j < 6; ++j) EXPECT_NEAR(C[i][j].get<double>(), 0.0, 1e-6 * c11) << i << j;
+  EXPECT_EQ(stats["tets"], stats["cell"]["tets"]);
+  // The tile of the same pattern at the same resolution has the same cell.
+  const RunResult t = run("texture tile -q " + cross + " --cells 1x1x1 --resolution 12 -o " + d + "/t");
+  ASSERT_EQ(t.code, 0) << t.err;
+  const auto tile = stats_of(d + "/t");
+  EXPECT_NEAR(stats["volume_fraction"].get<double>(), tile["cell"]["volume_fraction"].get<double>(), 1e-12);
+  // Re-homogenizing the tile's cell.msh with the general solver gives the same tensor.
+  const RunResult m = run("texture homogenize -q " + d + "/t/cell.msh -o " + d + "/m");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto msh = stats_of(d + "/m");
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      EXPECT_NEAR(msh["C"][i][j].get<double>(), C[i][j].get<double>(), 1e-6 * c11) << i << j;
+  EXPECT_FALSE(msh.contains("cell"));
+  // Geometry scales with --cell-size, so C^H does not change.
+  const RunResult big =
+      run("texture homogenize -q " + cross + " --resolution 12 --cell-size 10mm -o " + d + "/big");
+  ASSERT_EQ(big.code, 0) << big.err;
+  EXPECT_NEAR(stats_of(d + "/big")["C"][0][0].get<double>(), c11, 1e-9 * c11);
+}
+
+// Bad texture input: exit 2, one line naming the problem, no output folder.
+void expect_texture_rejected(const std::string& args, const std::string& expect_in_message) {
+  const std::string outdir = testing::temp_dir();
+  const RunResult r = run("texture " + args + " -q -o " + outdir + "/out");
+  EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find(expect_in_message), std::string::npos) << args << ": " << r.err;
+  EXPECT_TRUE(fs::is_empty(outdir)) << "partial output left behind for " << args;
+}
+
+TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
+  const std::string d = testing::temp_dir();
+  const std::string cross = pattern_path("cross.json");
+  for (const std::string cmd : {"tile", "homogenize"}) {
+    const std::string c = cmd + " ";
+    expect_texture_rejected(c + pattern_path("malformed.json"), "malformed.json: line 5: malformed JSON");
+    expect_texture_rejected(c + pattern_path("unknown_node.json"), "unknown node 'Q7'");
+    expect_texture_rejected(c + pattern_path("too_thick.json"),
+                            "too_thick.json: V1.thickness_mm = 3 is outside");
+    // 1 mm bars at 5 mm are 0.2 mm bars at 1 mm, below the 0.3 mm d_min.
+    expect_texture_rejected(c + cross + " --cell-size 1mm", "cross.json: node orbit V0: thickness 0.2 mm");
+    expect_texture_rejected(c + cross + " --d-min 1.5mm", "below d_min 1.5 mm");
+    // Plus signs on the cell faces that do not reach the edges: one piece per face pair.
+    expect_texture_rejected(c + pattern_path("disconnected.json") + " --resolution 12",
+                            "disconnected.json: geometry is disconnected: 3 pieces");
+    // Thick bars close the cell faces around the empty centre.
+    expect_texture_rejected(c + pattern_path("closed_cage.json") + " --resolution 12",
+                            "closed_cage.json: encloses 1 void(s)");
+    expect_texture_rejected(c + pattern_path("missing.json"), "missing.json");
+    expect_texture_rejected(c + cross + " --resolution 7", "--resolution");
+    expect_texture_rejected(c + cross + " --thickness 1mm", "--thickness: only for .wire");
+    expect_texture_rejected(c + cross + " --cell-size 3parsecs", "--cell-size");
+  }
+  write_file(d + "/noedges.wire", "v 0 0 0\nv 0.5 0 0\n");
+  expect_texture_rejected("tile " + d + "/noedges.wire", "noedges.wire: no edges");
+  expect_texture_rejected("homogenize " + d + "/noedges.wire", "noedges.wire: no edges");
+  write_file(d + "/cross.wire", kCrossWire);
+  expect_texture_rejected("tile " + d + "/cross.wire --thickness 0.2mm",
+                          "cross.wire: every node orbit: thickness 0.2 mm");
+  for (const std::string cells : {"3x0x1", "abc", "3x3", "51x1x1", "3x3x1x", "-1x2x2"})
+    expect_texture_rejected("tile " + cross + " --cells " + cells, "--cells: expected AxBxC");
+  // tile takes patterns only; the mesh options are for patterns only (the .msh rejection for
+  // mismatched opposite faces is TextureHomogenizeReadsAGmshCellMadeElsewhere).
+  write_file(d + "/cube.msh", kuhn_cube_msh(false));
+  expect_texture_rejected("tile " + d + "/cube.msh", "cube.msh: texture tile needs a pattern");
+  expect_texture_rejected("homogenize " + d + "/cube.msh --resolution 12", "only for pattern");
+}
+
+}  // namespace
+}  // namespace fabkit

@@ -1,0 +1,214 @@
+// Symmetry-reduced periodic homogenization of O_h-symmetric cells (see tet_homogenize.h).
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <thread>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "core/sparse.h"
+#include "texture/p2_element.h"
+#include "texture/symmetry.h"
+#include "texture/tet_homogenize.h"
+
+namespace fabkit::texture {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// One load case on the octant: which components are fixed on the planes normal to each axis.
+// mask[a] bit k set = component k is zero on the planes normal to axis a.
+struct MirrorCase {
+  int strain;  // Voigt index of the unit strain
+  std::array<int, 3> mask;
+};
+
+struct CaseResult {
+  Eigen::Matrix<double, 6, 1> column;  // C^H(:, strain) · |Y_octant|, before the volume division
+  int dofs = 0;
+  double seconds_factor = 0.0, seconds_solve = 0.0;
+};
+
+}  // namespace
+
+TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& opt) {
+  const auto t0 = Clock::now();
+  TetHomogenizationResult result;
+  if (mesh.tets.empty()) throw InputError("tet mesh has no tetrahedra");
+  if (!(opt.youngs_modulus_mpa > 0) || !(opt.poisson_ratio > -1 && opt.poisson_ratio < 0.5))
+    throw InputError("base material out of range: need E > 0 and -1 < nu < 0.5");
+  Vec3 lo = opt.cell_min, hi = opt.cell_max;
+  if (lo == hi) {
+    lo = hi = mesh.nodes[mesh.tets[0][0]];
+    for (const auto& t : mesh.tets)
+      for (int v : t) {
+        lo = lo.cwiseMin(mesh.nodes[v]);
+        hi = hi.cwiseMax(mesh.nodes[v]);
+      }
+  }
+  const Vec3 size = hi - lo;
+  if (!(size.minCoeff() > 0)) throw InputError("tet mesh cell has zero extent");
+  if (std::abs(size.x() - size.y()) > 1e-9 * size.x() || std::abs(size.x() - size.z()) > 1e-9 * size.x())
+    throw InputError("cubic homogenization needs a cubic cell");
+  const Vec3 centre = 0.5 * (lo + hi);
+  const double half = 0.5 * size.x();
+  const double tol = opt.periodic_tolerance * size.x();
+
+  // The node set must be O_h-symmetric about the centre: checked on the generators (swap x y,
+  // cycle x y z, x ↦ −x) of the group.
+  {
+    PointIndex index(tol);
+    for (const Vec3& p : mesh.nodes) index.insert((p - centre) / half);
+    for (const Vec3& p : index.points()) {
+      const Vec3 images[3] = {Vec3(p.y(), p.x(), p.z()), Vec3(p.y(), p.z(), p.x()), Vec3(-p.x(), p.y(), p.z())};
+      for (const Vec3& q : images)
+        if (index.find(q) < 0)
+          throw InputError("tet mesh is not symmetric under the cube's 48 symmetries about its centre");
+    }
+  }
+
+  // The octant's tets and their quadratic nodes.
+  std::vector<std::array<int, 10>> elem;
+  std::vector<int> octant_tets;
+  std::vector<Vec3> nodes;
+  std::vector<int> corner(mesh.nodes.size(), -1);
+  std::unordered_map<std::uint64_t, int> edge_node;
+  for (int t = 0; t < static_cast<int>(mesh.tets.size()); ++t) {
+    const auto& v = mesh.tets[t];
+    const Vec3 g = 0.25 * (mesh.nodes[v[0]] + mesh.nodes[v[1]] + mesh.nodes[v[2]] + mesh.nodes[v[3]]);
+    if (!((g - centre).minCoeff() > 0)) continue;
+    std::array<int, 10> e;
+    for (int k = 0; k < 4; ++k) {
+      if (corner[v[k]] < 0) {
+        corner[v[k]] = static_cast<int>(nodes.size());
+        nodes.push_back(mesh.nodes[v[k]]);
+      }
+      e[k] = corner[v[k]];
+    }
+    for (int k = 0; k < 6; ++k) {
+      const auto [a, b] = std::minmax(v[kP2Edge[k][0]], v[kP2Edge[k][1]]);
+      const auto [it, fresh] = edge_node.emplace((std::uint64_t(a) << 32) | std::uint32_t(b), static_cast<int>(nodes.size()));
+      if (fresh) nodes.push_back(0.5 * (mesh.nodes[a] + mesh.nodes[b]));
+      e[4 + k] = it->second;
+    }
+    elem.push_back(e);
+    octant_tets.push_back(t);
+  }
+  if (elem.empty()) throw InputError("tet mesh has no material in the octant above its centre");
+  const int n_nodes = static_cast<int>(nodes.size());
+  // Planes each node lies on: bit a = a mirror plane normal to axis a (centre or cell face).
+  std::vector<std::uint8_t> on_plane(n_nodes, 0);
+  for (int i = 0; i < n_nodes; ++i)
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(nodes[i][a] - centre[a]) <= tol || std::abs(nodes[i][a] - hi[a]) <= tol) on_plane[i] |= 1 << a;
+
+  // Assembly of the octant (all 3 components of every node).
+  const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
+  const double octant_volume = half * half * half;
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(elem.size() * 465);
+  Eigen::MatrixXd load = Eigen::MatrixXd::Zero(3 * n_nodes, 6);
+  double solid_volume = 0.0;
+  P2Element pe;
+  for (size_t t = 0; t < elem.size(); ++t) {
+    const auto& v = mesh.tets[octant_tets[t]];
+    p2_element({mesh.nodes[v[0]], mesh.nodes[v[1]], mesh.nodes[v[2]], mesh.nodes[v[3]]}, c, pe);
+    if (!(pe.volume > 1e-14 * octant_volume))
+      throw InputError("tet mesh has a degenerate tetrahedron (" + std::to_string(octant_tets[t]) + ")");
+    solid_volume += pe.volume;
+    const auto& e = elem[t];
+    for (int p = 0; p < 10; ++p) {
+      load.middleRows<3>(3 * e[p]) += pe.strain_load.middleRows<3>(3 * p);
+      for (int q = 0; q < 10; ++q)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const int r = 3 * e[p] + i, s = 3 * e[q] + j;
+            if (r >= s) triplets.emplace_back(r, s, pe.stiffness(3 * p + i, 3 * q + j));
+          }
+    }
+  }
+  result.seconds_setup = seconds_since(t0);
+
+  // Mirror conditions (see the header): bit k of mask[a] = component k vanishes on planes ⟂ a.
+  const MirrorCase cases[2] = {{0, {0b001, 0b010, 0b100}}, {3, {0b001, 0b101, 0b011}}};
+  const auto solve_case = [&](const MirrorCase& mc) {
+    CaseResult out;
+    std::vector<int> free_of(3 * n_nodes, -1);
+    int n_free = 0;
+    for (int i = 0; i < n_nodes; ++i) {
+      int fixed = 0;
+      for (int a = 0; a < 3; ++a)
+        if (on_plane[i] & (1 << a)) fixed |= mc.mask[a];
+      for (int k = 0; k < 3; ++k)
+        if (!(fixed & (1 << k))) free_of[3 * i + k] = n_free++;
+    }
+    std::vector<Eigen::Triplet<double>> reduced;
+    reduced.reserve(triplets.size());
+    for (const auto& tr : triplets) {
+      const int r = free_of[tr.row()], s = free_of[tr.col()];
+      if (r >= 0 && s >= 0) reduced.emplace_back(std::max(r, s), std::min(r, s), tr.value());
+    }
+    SparseMatrix k(n_free, n_free);
+    k.setFromTriplets(reduced.begin(), reduced.end());
+    Eigen::MatrixXd f(n_free, 6);
+    for (int d = 0; d < 3 * n_nodes; ++d)
+      if (free_of[d] >= 0) f.row(free_of[d]) = load.row(d);
+    const auto t1 = Clock::now();
+    SparseCholesky solver;
+    try {
+      solver.factor(k);
+    } catch (const InternalError&) {
+      throw InputError("the material does not form one connected periodic solid (singular stiffness)");
+    }
+    out.seconds_factor = seconds_since(t1);
+    const auto t2 = Clock::now();
+    const Eigen::VectorXd chi = solver.solve(Eigen::VectorXd(f.col(mc.strain)));
+    out.seconds_solve = seconds_since(t2);
+    // Average stress for the unit strain: (|Y_s| C e − Fᵀ χ) (eq. 5.7 with K χ = F).
+    out.column = solid_volume * c.col(mc.strain) - f.transpose() * chi;
+    out.dofs = n_free;
+    return out;
+  };
+  CaseResult shear;
+  std::exception_ptr shear_error;
+  std::thread shear_thread([&] {
+    try {
+      shear = solve_case(cases[1]);
+    } catch (...) {
+      shear_error = std::current_exception();
+    }
+  });
+  CaseResult axial;
+  try {
+    axial = solve_case(cases[0]);
+  } catch (...) {
+    shear_thread.join();
+    throw;
+  }
+  shear_thread.join();
+  if (shear_error) std::rethrow_exception(shear_error);
+
+  const double c11 = axial.column[0] / octant_volume;
+  const double c12 = 0.5 * (axial.column[1] + axial.column[2]) / octant_volume;
+  const double c44 = shear.column[3] / octant_volume;
+  Matrix6d ch = Matrix6d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) ch(i, j) = c12;
+    ch(i, i) = c11;
+    ch(i + 3, i + 3) = c44;
+  }
+  result.stiffness = ch;
+  result.volume_fraction = solid_volume / octant_volume;
+  result.tets = static_cast<int>(mesh.tets.size());
+  result.nodes = n_nodes;
+  result.dofs = std::max(axial.dofs, shear.dofs);
+  result.seconds_factor = std::max(axial.seconds_factor, shear.seconds_factor);
+  result.seconds_solve = std::max(axial.seconds_solve, shear.seconds_solve);
+  return result;
+}
+
+}  // namespace fabkit::texture

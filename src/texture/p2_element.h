@@ -1,0 +1,67 @@
+// The quadratic (10-node) tetrahedron of linear elasticity, shared by the homogenizers
+// (thesis §5.4 "FEM implementation": quadratic elements, exact quadrature).
+// Local nodes: 0..3 the corners, 4..9 the midpoints of the edges kP2Edge[k − 4].
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+#include "core/mesh.h"
+#include "texture/elasticity.h"
+
+namespace fabkit::texture {
+
+inline constexpr int kP2Edge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+struct P2Element {
+  Eigen::Matrix<double, 30, 30> stiffness;  //!< ∫ Bᵀ C B, dofs (node, component) node-major
+  //! ∫ Bᵀ C: column k is the load of the unit strain k (Voigt, engineering shear), eq. 5.5.
+  Eigen::Matrix<double, 30, 6> strain_load;
+  double volume = 0.0;  //!< unsigned
+};
+
+//! Element matrices with the 4-point degree-2 rule, exact for straight-sided P2 tets (the
+//! integrands are quadratic). `c` is the 6×6 Voigt stiffness of the material.
+inline void p2_element(const std::array<Vec3, 4>& p, const Matrix6d& c, P2Element& out) {
+  Eigen::Matrix3d jac;
+  for (int q = 0; q < 3; ++q) jac.col(q) = p[q + 1] - p[0];
+  out.volume = std::abs(jac.determinant()) / 6.0;
+  const Eigen::Matrix3d inv = jac.inverse();  // rows: gradients of barycentric coordinates 1..3
+  Eigen::Matrix<double, 4, 3> grad_lambda;
+  grad_lambda.row(1) = inv.row(0);
+  grad_lambda.row(2) = inv.row(1);
+  grad_lambda.row(3) = inv.row(2);
+  grad_lambda.row(0) = -(inv.row(0) + inv.row(1) + inv.row(2));
+  const double qa = 0.5854101966249685, qb = 0.1381966011250105, w = out.volume / 4.0;
+  out.stiffness.setZero();
+  out.strain_load.setZero();
+  Eigen::Matrix<double, 6, 30> b;
+  for (int q = 0; q < 4; ++q) {
+    double lam[4] = {qb, qb, qb, qb};
+    lam[q] = qa;
+    Eigen::Matrix<double, 10, 3> g;
+    for (int n = 0; n < 4; ++n) g.row(n) = (4.0 * lam[n] - 1.0) * grad_lambda.row(n);
+    for (int n = 4; n < 10; ++n) {
+      const int i = kP2Edge[n - 4][0], j = kP2Edge[n - 4][1];
+      g.row(n) = 4.0 * (lam[i] * grad_lambda.row(j) + lam[j] * grad_lambda.row(i));
+    }
+    b.setZero();
+    for (int n = 0; n < 10; ++n) {
+      const int col = 3 * n;
+      b(0, col) = g(n, 0);
+      b(1, col + 1) = g(n, 1);
+      b(2, col + 2) = g(n, 2);
+      b(3, col + 1) = g(n, 2);
+      b(3, col + 2) = g(n, 1);
+      b(4, col) = g(n, 2);
+      b(4, col + 2) = g(n, 0);
+      b(5, col) = g(n, 1);
+      b(5, col + 1) = g(n, 0);
+    }
+    const Eigen::Matrix<double, 30, 6> bt_c = w * b.transpose() * c;
+    out.stiffness.noalias() += bt_c * b;
+    out.strain_load += bt_c;
+  }
+}
+
+}  // namespace fabkit::texture
