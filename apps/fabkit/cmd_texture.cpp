@@ -212,7 +212,7 @@ MeshedCell mesh_cell_source(const std::string& path, const CellSourceArgs& args,
   options.resolution = args.resolution;
   options.cell_size_mm = cell_size;
   MeshedCell out;
-  int pieces = 0;
+  TilingConnectivity connectivity;
   {
     auto stage = report.stage("mesh", &progress);
     options.progress = [&progress](double f) { progress.update(f); };
@@ -223,10 +223,9 @@ MeshedCell mesh_cell_source(const std::string& path, const CellSourceArgs& args,
       throw InputError(path + ": " + e.what());
     }
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    pieces = material_components(out.cell);
+    connectivity = material_connectivity(out.cell);
   }
-  if (pieces != 1)
-    throw InputError(path + ": geometry is disconnected: " + std::to_string(pieces) + " pieces");
+  if (!connectivity.connected()) throw InputError(path + ": geometry is disconnected: " + connectivity.describe());
   if (out.cell.enclosed_voids > 0)
     throw InputError(path + ": encloses " + std::to_string(out.cell.enclosed_voids) +
                      " void(s) that resin/powder cannot leave");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -204,17 +205,6 @@ double tet_dihedral_extremes(const Vec3* p, double& lo, double& hi) {
   return lo;
 }
 
-// Union–find.
-struct Dsu {
-  std::vector<int> parent;
-  explicit Dsu(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
-
 // Bounded connected pieces of {phi >= 0} on the periodic n³ corner grid (6-neighbours).
 int count_enclosed_voids(const std::vector<double>& phi, int n) {
   const auto at = [n](int i, int j, int k) { return (static_cast<size_t>(i) * n + j) * n + k; };
@@ -249,6 +239,64 @@ int count_enclosed_voids(const std::vector<double>& phi, int n) {
     if (!percolates) ++enclosed;
   }
   return enclosed;
+}
+
+// Edges not shared by exactly one face in each direction, and vertices whose faces do not form a
+// single fan. Fills `check` and/or lists the vertices of every defect in `bad`.
+void surface_defects(const Mesh& surface, SurfaceCheck* check, std::vector<int>* bad) {
+  SurfaceCheck c;
+  std::unordered_map<std::uint64_t, int> directed;  // (u, v) → count
+  directed.reserve(surface.faces.size() * 3);
+  for (const Tri& f : surface.faces)
+    for (int k = 0; k < 3; ++k)
+      ++directed[(static_cast<std::uint64_t>(f[k]) << 32) | static_cast<std::uint32_t>(f[(k + 1) % 3])];
+  std::vector<char> flagged(surface.positions.size(), 0);
+  for (const auto& [key, count] : directed) {
+    const std::uint64_t u = key >> 32, v = key & 0xffffffffu;
+    const auto it = directed.find((v << 32) | u);
+    const int back = it == directed.end() ? 0 : it->second;
+    if (back != 0 && count == 1 && back == 1) continue;
+    if (back == 0) ++c.boundary_edges;
+    else ++c.non_manifold_edges;
+    flagged[u] = flagged[v] = 1;
+  }
+  // One fan per vertex: the link edges (next → previous corner) must form a single cycle.
+  std::vector<std::vector<std::pair<int, int>>> link(surface.positions.size());
+  for (const Tri& f : surface.faces)
+    for (int k = 0; k < 3; ++k) link[f[k]].push_back({f[(k + 1) % 3], f[(k + 2) % 3]});
+  for (size_t vi = 0; vi < link.size(); ++vi) {
+    const auto& l = link[vi];
+    if (l.empty()) continue;
+    std::unordered_map<int, int> next;
+    bool non_manifold = false;
+    for (const auto& [a, b] : l)
+      if (!next.emplace(a, b).second) non_manifold = true;
+    if (!non_manifold) {
+      int steps = 0, x = l[0].first;
+      do {
+        const auto it = next.find(x);
+        if (it == next.end()) {
+          non_manifold = true;
+          break;
+        }
+        x = it->second;
+        ++steps;
+      } while (x != l[0].first && steps <= static_cast<int>(l.size()));
+      if (steps != static_cast<int>(l.size())) non_manifold = true;
+    }
+    if (non_manifold) {
+      ++c.non_manifold_vertices;
+      flagged[vi] = 1;
+    }
+  }
+  c.closed = c.boundary_edges == 0 && c.non_manifold_edges == 0;
+  c.manifold = c.non_manifold_edges == 0 && c.non_manifold_vertices == 0;
+  for (const Tri& f : surface.faces)
+    c.volume += surface.positions[f[0]].dot(surface.positions[f[1]].cross(surface.positions[f[2]])) / 6.0;
+  if (check) *check = c;
+  if (bad)
+    for (size_t v = 0; v < flagged.size(); ++v)
+      if (flagged[v]) bad->push_back(static_cast<int>(v));
 }
 
 }  // namespace
@@ -394,7 +442,12 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
 
   // Signed distances; the original values also give the void test below.
   std::vector<double> phi(nv);
-  for (int v = 0; v < nv; ++v) phi[v] = field(pos[v]);
+  for (int v = 0; v < nv; ++v) {
+    phi[v] = field(pos[v]);
+    // A lattice vertex exactly on the surface counts as outside (simulation of simplicity): only
+    // snapped vertices are on the surface, and the snap step can undo them.
+    if (phi[v] == 0) phi[v] = std::numeric_limits<double>::min();
+  }
   report(0.3);
 
   // Edges and incidences.
@@ -466,203 +519,265 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   }
   report(0.45);
 
-  // Cut step.
-  std::unordered_map<int, int> cut_vertex;  // edge → vertex id
-  const auto cut = [&](int a, int b) {
-    const int e = edge_id.at(pair_key(a, b));
-    const auto [it, fresh] = cut_vertex.emplace(e, static_cast<int>(pos.size()));
-    if (fresh) {
-      const auto [lo, hi] = edges[e];
-      pos.push_back(pos[lo] + edge_t(e) * (pos[hi] - pos[lo]));
-    }
-    return it->second;
-  };
-  std::vector<std::array<int, 4>> tets;
-  const double min_volume = 1e-14 * h * h * h;
-  for (const auto& b : background) {
-    int minus[4], zero[4], plus[4], nm = 0, nz = 0, np = 0;
-    for (int q = 0; q < 4; ++q) {
-      const int s = sign_of(value[b[q]]);
-      (s < 0 ? minus[nm++] : s > 0 ? plus[np++] : zero[nz++]) = b[q];
-    }
-    if (nm == 0) continue;
-    if (np == 0) {
-      add_tet(tets, pos, b, min_volume, cell.dropped_tets);
-      continue;
-    }
-    if (nm == 1) {
-      std::array<int, 4> t{minus[0], 0, 0, 0};
-      int k = 1;
-      for (int q = 0; q < nz; ++q) t[k++] = zero[q];
-      for (int q = 0; q < np; ++q) t[k++] = cut(minus[0], plus[q]);
-      add_tet(tets, pos, t, min_volume, cell.dropped_tets);
-    } else if (nm == 2 && nz == 1) {
-      const int a = minus[0], bb = minus[1], c = zero[0], d = plus[0];
-      split_pyramid(c, {a, bb, cut(bb, d), cut(a, d)}, tets, pos, min_volume, cell.dropped_tets);
-    } else if (nm == 2) {
-      const int a = minus[0], bb = minus[1], c = plus[0], d = plus[1];
-      split_prism({a, cut(a, c), cut(a, d), bb, cut(bb, c), cut(bb, d)}, tets, pos, min_volume, cell.dropped_tets);
-    } else {
-      const int d = plus[0];
-      split_prism({minus[0], minus[1], minus[2], cut(minus[0], d), cut(minus[1], d), cut(minus[2], d)}, tets, pos,
-                  min_volume, cell.dropped_tets);
-    }
-  }
-  if (tets.empty()) throw InputError("the bars leave the cell empty at this resolution");
-  report(0.6);
-
-  // Enclosed voids on the full cell's corner grid, from the T values by symmetry.
+  // Enclosed voids, on the full cell's grid at half the spacing, from values in T by symmetry.
   {
-    std::vector<double> grid(static_cast<size_t>(n) * n * n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        for (int k = 0; k < n; ++k) {
-          std::array<int, 3> c{std::abs(2 * i - n), std::abs(2 * j - n), std::abs(2 * k - n)};
-          std::sort(c.begin(), c.end(), std::greater<>());
-          grid[(static_cast<size_t>(i) * n + j) * n + k] = phi[vertex_of[(static_cast<size_t>(c[0]) * side + c[1]) * side + c[2]]];
+    std::vector<double> half_grid(static_cast<size_t>(side) * side * side, 0.0);
+    for (int I = 0; I <= D; ++I)
+      for (int J = 0; J <= I; ++J)
+        for (int K = 0; K <= J; ++K) {
+          const int v = vertex_of[(static_cast<size_t>(I) * side + J) * side + K];
+          half_grid[(static_cast<size_t>(I) * side + J) * side + K] =
+              v >= 0 ? phi[v] : field(Vec3(I, J, K) / static_cast<double>(D));
         }
-    cell.enclosed_voids = count_enclosed_voids(grid, n);
+    const int g = 2 * D;
+    std::vector<double> grid(static_cast<size_t>(g) * g * g);
+    for (int i = 0; i < g; ++i)
+      for (int j = 0; j < g; ++j)
+        for (int k = 0; k < g; ++k) {
+          std::array<int, 3> c{std::abs(i - D), std::abs(j - D), std::abs(k - D)};
+          std::sort(c.begin(), c.end(), std::greater<>());
+          grid[(static_cast<size_t>(i) * g + j) * g + k] = half_grid[(static_cast<size_t>(c[0]) * side + c[1]) * side + c[2]];
+        }
+    cell.enclosed_voids = count_enclosed_voids(grid, g);
   }
 
-  // The 48 mirror images, merged by exact coordinates.
+  // Cut, mirror, check; where the surface pinches (a non-manifold edge or vertex, which
+  // under-resolved features can cause after snapping), undo the snaps there and cut again.
+  std::vector<char> no_snap(nv, 0);
   const double half = 0.5 * cell.cell_size_mm;
-  std::unordered_map<ExactKey, int, ExactKeyHash> node_of;
-  std::vector<Vec3> nodes;
-  std::vector<int> map(pos.size());
-  cell.tets.tets.reserve(tets.size() * 48);
-  for (const CubeSymmetry& g : cube_symmetries()) {
-    std::fill(map.begin(), map.end(), -1);
-    const bool flip = g.cast<double>().determinant() < 0;
-    for (const auto& t : tets) {
-      std::array<int, 4> out;
-      for (int q = 0; q < 4; ++q) {
-        int& id = map[t[q]];
-        if (id < 0) {
-          const Vec3 p = apply_symmetry(g, pos[t[q]]);
-          const auto [it, fresh] = node_of.emplace(exact_key(p), static_cast<int>(nodes.size()));
-          if (fresh) nodes.push_back(p);
-          id = it->second;
-        }
-        out[q] = id;
+  const double min_volume = 1e-14 * h * h * h;
+  for (int round = 0;; ++round) {
+    pos.resize(nv);
+    std::unordered_map<int, int> cut_vertex;  // edge → vertex id
+    const auto cut = [&](int a, int b) {
+      const int e = edge_id.at(pair_key(a, b));
+      const auto [it, fresh] = cut_vertex.emplace(e, static_cast<int>(pos.size()));
+      if (fresh) {
+        const auto [lo, hi] = edges[e];
+        pos.push_back(pos[lo] + edge_t(e) * (pos[hi] - pos[lo]));
       }
-      if (flip) std::swap(out[2], out[3]);
-      cell.tets.tets.push_back(out);
+      return it->second;
+    };
+    std::vector<std::array<int, 4>> tets;
+    cell.dropped_tets = 0;
+    for (const auto& b : background) {
+      int minus[4], zero[4], plus[4], nm = 0, nz = 0, np = 0;
+      for (int q = 0; q < 4; ++q) {
+        const int s = sign_of(value[b[q]]);
+        (s < 0 ? minus[nm++] : s > 0 ? plus[np++] : zero[nz++]) = b[q];
+      }
+      if (nm == 0) continue;
+      if (np == 0) {
+        add_tet(tets, pos, b, min_volume, cell.dropped_tets);
+        continue;
+      }
+      if (nm == 1) {
+        std::array<int, 4> t{minus[0], 0, 0, 0};
+        int k = 1;
+        for (int q = 0; q < nz; ++q) t[k++] = zero[q];
+        for (int q = 0; q < np; ++q) t[k++] = cut(minus[0], plus[q]);
+        add_tet(tets, pos, t, min_volume, cell.dropped_tets);
+      } else if (nm == 2 && nz == 1) {
+        const int a = minus[0], bb = minus[1], c = zero[0], d = plus[0];
+        split_pyramid(c, {a, bb, cut(bb, d), cut(a, d)}, tets, pos, min_volume, cell.dropped_tets);
+      } else if (nm == 2) {
+        const int a = minus[0], bb = minus[1], c = plus[0], d = plus[1];
+        split_prism({a, cut(a, c), cut(a, d), bb, cut(bb, c), cut(bb, d)}, tets, pos, min_volume, cell.dropped_tets);
+      } else {
+        const int d = plus[0];
+        split_prism({minus[0], minus[1], minus[2], cut(minus[0], d), cut(minus[1], d), cut(minus[2], d)}, tets, pos,
+                    min_volume, cell.dropped_tets);
+      }
     }
+    if (tets.empty()) throw InputError("the bars leave the cell empty at this resolution");
+
+    // The 48 mirror images, merged by exact coordinates; origin = the T vertex of each node.
+    std::unordered_map<ExactKey, int, ExactKeyHash> node_of;
+    std::vector<Vec3> nodes;
+    std::vector<int> origin;
+    std::vector<int> map(pos.size());
+    cell.tets.tets.clear();
+    cell.tets.tets.reserve(tets.size() * 48);
+    for (const CubeSymmetry& g : cube_symmetries()) {
+      std::fill(map.begin(), map.end(), -1);
+      const bool flip = g.cast<double>().determinant() < 0;
+      for (const auto& t : tets) {
+        std::array<int, 4> out;
+        for (int q = 0; q < 4; ++q) {
+          int& id = map[t[q]];
+          if (id < 0) {
+            const Vec3 p = apply_symmetry(g, pos[t[q]]);
+            const auto [it, fresh] = node_of.emplace(exact_key(p), static_cast<int>(nodes.size()));
+            if (fresh) {
+              nodes.push_back(p);
+              origin.push_back(t[q]);
+            }
+            id = it->second;
+          }
+          out[q] = id;
+        }
+        if (flip) std::swap(out[2], out[3]);
+        cell.tets.tets.push_back(out);
+      }
+    }
+    cell.tets.nodes.resize(nodes.size());
+    for (size_t i = 0; i < nodes.size(); ++i) cell.tets.nodes[i] = (nodes[i].array() + 1.0) * half;
+
+    // Boundary surface: the faces of one tet only.
+    cell.surface = Mesh{};
+    std::unordered_map<ExactKey, std::pair<int, Tri>, ExactKeyHash> faces;  // sorted ids → (count, outward face)
+    faces.reserve(cell.tets.tets.size() * 3);
+    for (const auto& t : cell.tets.tets) {
+      constexpr int f[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+      for (const auto& fi : f) {
+        const Tri tri{t[fi[0]], t[fi[1]], t[fi[2]]};
+        std::array<int, 3> k{tri[0], tri[1], tri[2]};
+        std::sort(k.begin(), k.end());
+        const ExactKey key{{static_cast<std::uint64_t>(k[0]), static_cast<std::uint64_t>(k[1]), static_cast<std::uint64_t>(k[2])}};
+        ++faces.emplace(key, std::make_pair(0, tri)).first->second.first;
+      }
+    }
+    std::vector<int> used(cell.tets.nodes.size(), -1), surface_node;
+    for (const auto& [key, entry] : faces) {
+      if (entry.first != 1) continue;
+      Tri tri = entry.second;
+      for (int& v : tri) {
+        if (used[v] < 0) {
+          used[v] = static_cast<int>(cell.surface.positions.size());
+          cell.surface.positions.push_back(cell.tets.nodes[v]);
+          surface_node.push_back(v);
+        }
+        v = used[v];
+      }
+      cell.surface.faces.push_back(tri);
+    }
+    std::vector<int> bad;
+    surface_defects(cell.surface, nullptr, &bad);
+    int undone = 0;
+    for (int sv : bad) {
+      const int v = origin[surface_node[sv]];
+      if (v < nv && value[v] == 0 && phi[v] != 0 && !no_snap[v]) {
+        no_snap[v] = 1;
+        value[v] = phi[v];
+        const auto& l = lattice[v];
+        pos[v] = Vec3(l[0], l[1], l[2]) / static_cast<double>(D);
+        --cell.snapped_vertices;
+        ++cell.unsnapped_vertices;
+        ++undone;
+      }
+    }
+    if (undone == 0 || round >= 20) break;
   }
   report(0.8);
-  cell.tets.nodes.resize(nodes.size());
-  for (size_t i = 0; i < nodes.size(); ++i) cell.tets.nodes[i] = (nodes[i].array() + 1.0) * half;
 
-  // Volume, quality, boundary surface.
+  // Volume and quality.
   cell.min_dihedral_deg = 180.0;
   cell.max_dihedral_deg = 0.0;
   double volume = 0.0;
-  std::unordered_map<ExactKey, std::pair<int, Tri>, ExactKeyHash> faces;  // sorted ids → (count, outward face)
   for (const auto& t : cell.tets.tets) {
     const Vec3 p[4] = {cell.tets.nodes[t[0]], cell.tets.nodes[t[1]], cell.tets.nodes[t[2]], cell.tets.nodes[t[3]]};
     volume += signed_volume(p[0], p[1], p[2], p[3]);
     tet_dihedral_extremes(p, cell.min_dihedral_deg, cell.max_dihedral_deg);
-    const int f[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-    for (const auto& fi : f) {
-      const Tri tri{t[fi[0]], t[fi[1]], t[fi[2]]};
-      std::array<int, 3> s{tri[0], tri[1], tri[2]};
-      std::sort(s.begin(), s.end());
-      ExactKey key{{static_cast<std::uint64_t>(s[0]), static_cast<std::uint64_t>(s[1]), static_cast<std::uint64_t>(s[2])}};
-      auto [it, fresh] = faces.emplace(key, std::make_pair(0, tri));
-      ++it->second.first;
-    }
   }
   cell.volume_mm3 = volume;
   cell.volume_fraction = volume / std::pow(cell.cell_size_mm, 3);
-  std::vector<int> used(cell.tets.nodes.size(), -1);
-  for (const auto& [key, entry] : faces) {
-    if (entry.first != 1) continue;
-    Tri tri = entry.second;
-    for (int& v : tri) {
-      if (used[v] < 0) {
-        used[v] = static_cast<int>(cell.surface.positions.size());
-        cell.surface.positions.push_back(cell.tets.nodes[v]);
-      }
-      v = used[v];
-    }
-    cell.surface.faces.push_back(tri);
-  }
   report(1.0);
   return cell;
 }
 
 SurfaceCheck check_surface(const Mesh& surface) {
   SurfaceCheck c;
-  std::unordered_map<std::uint64_t, int> directed;  // (u, v) → count
-  for (const Tri& f : surface.faces)
-    for (int k = 0; k < 3; ++k)
-      ++directed[(static_cast<std::uint64_t>(f[k]) << 32) | static_cast<std::uint32_t>(f[(k + 1) % 3])];
-  for (const auto& [key, count] : directed) {
-    const std::uint64_t u = key >> 32, v = key & 0xffffffffu;
-    const auto it = directed.find((v << 32) | u);
-    const int back = it == directed.end() ? 0 : it->second;
-    if (back == 0) ++c.boundary_edges;
-    else if (count != 1 || back != 1) ++c.non_manifold_edges;
-  }
-  // One fan per vertex: the link edges (next → previous corner) must form a single cycle.
-  std::vector<std::vector<std::pair<int, int>>> link(surface.positions.size());
-  for (const Tri& f : surface.faces)
-    for (int k = 0; k < 3; ++k) link[f[k]].push_back({f[(k + 1) % 3], f[(k + 2) % 3]});
-  for (auto& l : link) {
-    if (l.empty()) continue;
-    std::unordered_map<int, int> next;
-    bool bad = false;
-    for (const auto& [a, b] : l)
-      if (!next.emplace(a, b).second) bad = true;
-    if (!bad) {
-      int steps = 0, x = l[0].first;
-      do {
-        const auto it = next.find(x);
-        if (it == next.end()) {
-          bad = true;
-          break;
-        }
-        x = it->second;
-        ++steps;
-      } while (x != l[0].first && steps <= static_cast<int>(l.size()));
-      if (steps != static_cast<int>(l.size())) bad = true;
-    }
-    c.non_manifold_vertices += bad;
-  }
-  c.closed = c.boundary_edges == 0 && c.non_manifold_edges == 0;
-  c.manifold = c.non_manifold_edges == 0 && c.non_manifold_vertices == 0;
-  for (const Tri& f : surface.faces)
-    c.volume += surface.positions[f[0]].dot(surface.positions[f[1]].cross(surface.positions[f[2]])) / 6.0;
+  surface_defects(surface, &c, nullptr);
   return c;
 }
 
-int material_components(const CellMesh& cell) {
+std::string TilingConnectivity::describe() const {
+  if (connected()) return "";
+  if (pieces != 1) return "the material is " + std::to_string(pieces) + " separate pieces in every cell";
+  if (rank < 3)
+    return std::string("the material of neighbouring cells does not connect (") +
+           (rank == 0 ? "floating pieces" : rank == 1 ? "separate rods" : "separate layers") + ")";
+  return "the tiling is " + std::to_string(index) + " interpenetrating networks that never touch";
+}
+
+TilingConnectivity material_connectivity(const CellMesh& cell) {
   const auto& nodes = cell.tets.nodes;
-  Dsu dsu(static_cast<int>(nodes.size()));
-  for (const auto& t : cell.tets.tets)
-    for (int q = 1; q < 4; ++q) dsu.unite(t[0], t[q]);
-  // Opposite-face twins: wrap coordinates at the max faces onto the min faces.
+  const int n = static_cast<int>(nodes.size());
   const double s = cell.cell_size_mm, tol = 1e-9 * s;
+  // Torus classes: coordinates on the max faces fold onto the min faces; shift = which folded.
   PointIndex index(tol);
-  std::vector<int> first;
-  for (int v = 0; v < static_cast<int>(nodes.size()); ++v) {
+  std::vector<int> cls(n);
+  std::vector<std::array<int, 3>> shift(n);
+  for (int v = 0; v < n; ++v) {
     Vec3 p = nodes[v];
-    for (int a = 0; a < 3; ++a)
-      if (p[a] > s - tol) p[a] -= s;
-    const int id = index.insert(p);
-    if (id == static_cast<int>(first.size())) first.push_back(v);
-    else dsu.unite(v, first[id]);
+    for (int a = 0; a < 3; ++a) {
+      shift[v][a] = p[a] > s - tol ? 1 : 0;
+      if (shift[v][a]) p[a] -= s;
+    }
+    cls[v] = index.insert(p);
   }
-  std::vector<char> root(nodes.size(), 0);
-  int count = 0;
-  for (const auto& t : cell.tets.tets) {
-    const int r = dsu.find(t[0]);
-    if (!root[r]) {
-      root[r] = 1;
-      ++count;
+  const int nc = index.size();
+  // Class graph from the tet edges, each with the lattice offset it crosses.
+  std::vector<std::vector<std::pair<int, std::array<int, 3>>>> adj(nc);
+  for (const auto& t : cell.tets.tets)
+    for (int q = 0; q < 4; ++q)
+      for (int r = q + 1; r < 4; ++r) {
+        const int u = t[q], v = t[r];
+        std::array<int, 3> d;
+        for (int a = 0; a < 3; ++a) d[a] = shift[v][a] - shift[u][a];
+        adj[cls[u]].push_back({cls[v], d});
+        adj[cls[v]].push_back({cls[u], {-d[0], -d[1], -d[2]}});
+      }
+  TilingConnectivity out;
+  std::vector<char> seen(nc, 0);
+  std::vector<std::array<int, 3>> lift(nc);
+  std::vector<std::array<long long, 3>> periods;
+  std::vector<int> queue;
+  for (int start = 0; start < nc; ++start) {
+    if (seen[start] || adj[start].empty()) continue;
+    ++out.pieces;
+    seen[start] = 1;
+    lift[start] = {0, 0, 0};
+    queue.assign(1, start);
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int u = queue[q];
+      for (const auto& [v, d] : adj[u]) {
+        const std::array<int, 3> want{lift[u][0] + d[0], lift[u][1] + d[1], lift[u][2] + d[2]};
+        if (!seen[v]) {
+          seen[v] = 1;
+          lift[v] = want;
+          queue.push_back(v);
+        } else if (out.pieces == 1 && want != lift[v]) {
+          const std::array<long long, 3> p{want[0] - lift[v][0], want[1] - lift[v][1], want[2] - lift[v][2]};
+          if (std::find(periods.begin(), periods.end(), p) == periods.end()) periods.push_back(p);
+        }
+      }
     }
   }
-  return count;
+  // Rank and index of the period lattice: the gcd of all 3×3 minors is its index when nonzero.
+  const auto det = [](const auto& a, const auto& b, const auto& c) {
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+  };
+  long long g = 0;
+  const size_t np = periods.size();
+  for (size_t i = 0; i < np; ++i)
+    for (size_t j = i + 1; j < np; ++j)
+      for (size_t k = j + 1; k < np; ++k) g = std::gcd(g, std::llabs(det(periods[i], periods[j], periods[k])));
+  if (g != 0) {
+    out.rank = 3;
+    out.index = static_cast<int>(g);
+  } else {
+    // Rank 2 if two periods are independent, 1 if any period, else 0.
+    bool two = false;
+    for (size_t i = 0; i < np && !two; ++i)
+      for (size_t j = i + 1; j < np && !two; ++j) {
+        const auto& a = periods[i];
+        const auto& b = periods[j];
+        two = a[1] * b[2] != a[2] * b[1] || a[0] * b[2] != a[2] * b[0] || a[0] * b[1] != a[1] * b[0];
+      }
+    out.rank = two ? 2 : (np > 0 ? 1 : 0);
+  }
+  return out;
 }
 
 Mesh tile_surface(const CellMesh& cell, int nx, int ny, int nz) {

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "core/mesh.h"
@@ -74,8 +75,11 @@ struct CellMesh {
   int snapped_vertices = 0;  //!< in the base tetrahedron
   int background_tets = 0;   //!< of the grid inside the base tetrahedron
   int dropped_tets = 0;      //!< cut pieces of zero volume left out (0 in practice)
+  //! Snaps undone because the surface pinched there (non-manifold edge or vertex after the cut).
+  int unsnapped_vertices = 0;
   //! Bounded pieces of the tiling's empty space (they do not percolate, so powder or resin could
-  //! not leave them), found on the grid corners; voids thinner than a grid spacing are not seen.
+  //! not leave them), found on a grid twice as fine as the mesh's; voids thinner than half a grid
+  //! spacing are not seen.
   int enclosed_voids = 0;
 };
 
@@ -95,9 +99,20 @@ struct SurfaceCheck {
 };
 SurfaceCheck check_surface(const Mesh& surface);
 
-//! Periodic connectivity of the material: the number of connected pieces of the tiling's
-//! material per cell (1 for a connected texture; opposite-face nodes are one node).
-int material_components(const CellMesh& cell);
+//! Connectivity of the material of the infinite tiling. The cell's material is a set of pieces
+//! on the torus (opposite-face nodes are one node); a piece connects to its own translates by
+//! the period vectors met along its cycles. The tiling is one connected solid iff there is one
+//! piece and its period vectors generate the whole lattice Z³ (rank 3, index 1): rank < 3 means
+//! floating blobs, rods or layers that do not touch in some direction; index k > 1 means k
+//! interpenetrating networks that never touch.
+struct TilingConnectivity {
+  int pieces = 0;  //!< pieces on the torus
+  int rank = 0;    //!< rank of the period lattice of the first piece
+  int index = 0;   //!< its index in Z³ when rank = 3 (1 = every translate is reached)
+  bool connected() const { return pieces == 1 && rank == 3 && index == 1; }
+  std::string describe() const;  //!< "", or what is wrong, for messages
+};
+TilingConnectivity material_connectivity(const CellMesh& cell);
 
 //! The closed surface of an nx × ny × nz block of cells: the cells' surfaces side by side, with
 //! the faces shared by neighbouring cells removed (possible because opposite faces of a cell have

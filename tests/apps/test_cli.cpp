@@ -393,7 +393,11 @@ TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
     expect_texture_rejected(c + cross + " --d-min 1.5mm", "below d_min 1.5 mm");
     // Plus signs on the cell faces that do not reach the edges: one piece per face pair.
     expect_texture_rejected(c + pattern_path("disconnected.json") + " --resolution 12",
-                            "disconnected.json: geometry is disconnected: 3 pieces");
+                            "disconnected.json: geometry is disconnected: the material is 3 separate pieces");
+    // A star around each cell centre that never reaches the neighbours: one piece per cell.
+    expect_texture_rejected(c + pattern_path("floating.json") + " --resolution 12",
+                            "floating.json: geometry is disconnected: the material of neighbouring cells does not "
+                            "connect (floating pieces)");
     // Thick bars close the cell faces around the empty centre.
     expect_texture_rejected(c + pattern_path("closed_cage.json") + " --resolution 12",
                             "closed_cage.json: encloses 1 void(s)");

@@ -1,51 +1,204 @@
-// Cell inflation and periodic meshing (texture/cell_mesh.h).
+// Cell inflation and periodic meshing (texture/cell_mesh.h) and the symmetry-reduced solver:
+// closed-form volumes, exact symmetry and periodicity of the mesh, closed manifold surfaces on
+// the enumerated topologies, tiling, connectivity, and the octant solver against the full one.
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <cstdio>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <set>
 
 #include "core/error.h"
 #include "texture/cell_mesh.h"
 #include "texture/elasticity.h"
+#include "texture/enumerate.h"
 #include "texture/tet_homogenize.h"
 
 namespace fabkit::texture {
 namespace {
 
-Pattern pattern(std::vector<BaseEdge> edges, double thickness = 0.5) {
-  return Pattern::from_topology(std::move(edges), ThicknessOn::kNodes, thickness);
+constexpr double kPi = 3.14159265358979323846;
+
+Pattern pattern(std::vector<BaseEdge> edges, double thickness_mm) {
+  return Pattern::from_topology(std::move(edges), ThicknessOn::kNodes, thickness_mm);
 }
 
-TEST(CellMeshExplore, Print) {
-  const std::vector<std::pair<const char*, Pattern>> patterns = {
-      {"cross", pattern({{0, 1}}, 1.0)},
-      {"bcc", pattern({{0, 3}}, 1.0)},
-      {"T0", pattern({{1, 14}, {3, 14}}, 0.8)},
-  };
-  for (const auto& [name, p] : patterns) {
-    const WireNetwork w = expand_pattern(p);
-    for (int res : {16, 24, 32, 48, 64}) {
-      CellMeshOptions o;
-      o.resolution = res;
-      auto t0 = std::chrono::steady_clock::now();
-      const CellMesh c = mesh_cell(w, o);
-      auto t1 = std::chrono::steady_clock::now();
-      const SurfaceCheck sc = check_surface(c.surface);
-      TetHomogenizationOptions ho;
-      ho.cell_max = Vec3::Constant(c.cell_size_mm);
-      const auto r = homogenize_cubic_cell(c.tets, ho);
-      if (res == 16) { const auto r2 = homogenize_tets(c.tets, ho); std::printf("full: C11 %.6f C12 %.6f C44 %.6f  diff %.2e\n", r2.stiffness(0,0), r2.stiffness(0,1), r2.stiffness(3,3), (r2.stiffness - r.stiffness).norm() / r2.stiffness.norm()); }
-      auto t2 = std::chrono::steady_clock::now();
-      std::printf("%s res %d: tets %zu vf %.5f surfvol %.5f closed %d manifold %d (be %d nme %d nmv %d) dih %.1f..%.1f snapped %d dropped %d voids %d comps %d  mesh %.3fs hom %.3fs (%s) C11 %.4f C12 %.4f C44 %.4f asym %.2e\n",
-                  name, c.resolution, c.tets.tets.size(), c.volume_fraction, sc.volume / c.volume_mm3, sc.closed, sc.manifold,
-                  sc.boundary_edges, sc.non_manifold_edges, sc.non_manifold_vertices, c.min_dihedral_deg, c.max_dihedral_deg,
-                  c.snapped_vertices, c.dropped_tets, c.enclosed_voids, material_components(c),
-                  std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
-                  std::to_string(r.dofs).c_str(), r.stiffness(0, 0), r.stiffness(0, 1), r.stiffness(3, 3),
-                  std::max({std::abs(r.stiffness(0, 0) - r.stiffness(2, 2)), std::abs(r.stiffness(3, 3) - r.stiffness(5, 5)), std::abs(r.stiffness(0,3))}) / r.stiffness(0, 0));
-      std::fflush(stdout);
+CellMesh mesh(const Pattern& p, int resolution) {
+  CellMeshOptions o;
+  o.resolution = resolution;
+  return mesh_cell(expand_pattern(p), o);
+}
+
+TetHomogenizationOptions cell_options(const CellMesh& c) {
+  TetHomogenizationOptions o;
+  o.cell_max = Vec3::Constant(c.cell_size_mm);
+  return o;
+}
+
+TEST(CellMesh, RoundConeDistanceMatchesClosedForms) {
+  const Strut cylinder{Vec3(0, 0, 0), Vec3(1, 0, 0), 0.2, 0.2};
+  EXPECT_NEAR(round_cone_distance(Vec3(0.5, 0.5, 0), cylinder), 0.3, 1e-15);
+  EXPECT_NEAR(round_cone_distance(Vec3(0.5, 0, 0), cylinder), -0.2, 1e-15);
+  EXPECT_NEAR(round_cone_distance(Vec3(-1, 0, 0), cylinder), 0.8, 1e-15);  // beyond the cap
+  // Cone: spheres r = 0.3 at 0 and 0.1 at (1, 0, 0); the tangent makes sin α = 0.2 with the axis.
+  const Strut cone{Vec3(0, 0, 0), Vec3(1, 0, 0), 0.3, 0.1};
+  const double sa = 0.2, ca = std::sqrt(1 - sa * sa);
+  // A point on the outward normal through the tangent point of sphere a, at distance 0.5.
+  const Vec3 touch = 0.3 * Vec3(sa, ca, 0);
+  EXPECT_NEAR(round_cone_distance(touch + 0.5 * Vec3(sa, ca, 0), cone), 0.5, 1e-14);
+  EXPECT_NEAR(round_cone_distance(Vec3(1.5, 0, 0), cone), 0.4, 1e-14);
+  // One sphere inside the other: the bigger one.
+  const Strut nested{Vec3(0, 0, 0), Vec3(0.1, 0, 0), 0.5, 0.2};
+  EXPECT_NEAR(round_cone_distance(Vec3(0, 1, 0), nested), 0.5, 1e-15);
+}
+
+TEST(CellMesh, CrossVolumeConvergesToTheTricylinderUnion) {
+  // Three orthogonal bars of radius r through the centre of the cell [−1, 1]³, clipped to it:
+  // 3 cylinders − 3 bicylinders (16/3 r³) + the tricylinder (8 (2 − √2) r³), Steinmetz solids.
+  const double r = 0.2;  // 1 mm bars in a 5 mm cell
+  const double exact = (3 * kPi * r * r * 2 - 16 * r * r * r + 8 * (2 - std::sqrt(2.0)) * r * r * r) / 8.0;
+  double previous = 1.0;
+  for (int n : {12, 24, 48}) {
+    const CellMesh c = mesh(pattern({{0, 1}}, 1.0), n);
+    const double error = std::abs(c.volume_fraction - exact) / exact;
+    EXPECT_LT(error, previous / 3) << n;  // second order: ÷4 per halving of h
+    previous = error;
+  }
+  EXPECT_LT(previous, 0.005);
+}
+
+TEST(CellMesh, MeshIsClosedExactlySymmetricAndPeriodic) {
+  for (const Pattern& p : {pattern({{0, 1}}, 1.0), pattern({{0, 3}}, 1.0), pattern({{1, 14}, {3, 14}}, 0.8)}) {
+    const CellMesh c = mesh(p, 16);
+    const double s = c.cell_size_mm;
+    const SurfaceCheck check = check_surface(c.surface);
+    EXPECT_TRUE(check.closed);
+    EXPECT_TRUE(check.manifold);
+    EXPECT_NEAR(check.volume, c.volume_mm3, 1e-9 * c.volume_mm3);
+    for (int t = 0; t < static_cast<int>(c.tets.tets.size()); ++t) ASSERT_GT(tet_volume(c.tets, t), 0.0);
+    EXPECT_GT(c.min_dihedral_deg, 1.0);
+    // Node set invariant under x ↔ y (bit for bit) and x ↦ s − x (to rounding of the mm scale).
+    PointIndex nodes(1e-12 * s);
+    for (const Vec3& q : c.tets.nodes) nodes.insert(q);
+    int missing = 0;
+    for (const Vec3& q : c.tets.nodes) {
+      missing += nodes.find(Vec3(q.y(), q.x(), q.z())) < 0;
+      missing += nodes.find(Vec3(s - q.x(), q.y(), q.z())) < 0;
+    }
+    EXPECT_EQ(missing, 0);
+    // Opposite faces: the boundary triangles on x = 0 and x = s are the same (y, z) triangles.
+    for (int a = 0; a < 3; ++a) {
+      std::multiset<std::array<double, 6>> lo, hi;
+      for (const Tri& f : c.surface.faces) {
+        bool at_lo = true, at_hi = true;
+        for (int v : f) {
+          at_lo = at_lo && c.surface.positions[v][a] == 0.0;
+          at_hi = at_hi && c.surface.positions[v][a] == s;
+        }
+        if (!at_lo && !at_hi) continue;
+        std::array<std::array<double, 2>, 3> corners;
+        for (int k = 0; k < 3; ++k)
+          corners[k] = {c.surface.positions[f[k]][(a + 1) % 3], c.surface.positions[f[k]][(a + 2) % 3]};
+        std::sort(corners.begin(), corners.end());
+        const std::array<double, 6> key{corners[0][0], corners[0][1], corners[1][0],
+                                        corners[1][1], corners[2][0], corners[2][1]};
+        (at_lo ? lo : hi).insert(key);
+      }
+      EXPECT_FALSE(lo.empty());
+      EXPECT_EQ(lo, hi) << "axis " << a;
     }
   }
+}
+
+TEST(CellMesh, EnumeratedTopologiesGiveClosedManifoldConnectedCells) {
+  // Every 12th of the 1 205 topologies at default positions, 0.8 mm bars, a coarse grid (the
+  // hardest case for the surface: features of a few grid cells).
+  const Enumeration e = enumerate_topologies();
+  int meshed = 0;
+  for (size_t i = 0; i < e.topologies.size(); i += 12) {
+    const CellMesh c = mesh(pattern(e.topologies[i].edges, 0.8), 12);
+    const SurfaceCheck check = check_surface(c.surface);
+    EXPECT_TRUE(check.closed && check.manifold) << "topology " << e.topologies[i].id << ": " << check.boundary_edges
+                                                << " boundary, " << check.non_manifold_edges << " non-manifold edges, "
+                                                << check.non_manifold_vertices << " non-manifold vertices";
+    EXPECT_NEAR(check.volume, c.volume_mm3, 1e-9 * c.volume_mm3);
+    ++meshed;
+  }
+  EXPECT_EQ(meshed, 101);
+}
+
+TEST(CellMesh, TilingRemovesTheSharedFacesAndStaysClosed) {
+  const CellMesh c = mesh(pattern({{0, 1}}, 1.0), 12);
+  const Mesh block = tile_surface(c, 3, 2, 1);
+  const SurfaceCheck check = check_surface(block);
+  EXPECT_TRUE(check.closed);
+  EXPECT_TRUE(check.manifold);
+  EXPECT_NEAR(check.volume, 6 * c.volume_mm3, 1e-9 * c.volume_mm3);
+  EXPECT_LT(block.faces.size(), 6 * c.surface.faces.size());
+}
+
+TEST(CellMesh, ConnectivityOfTheTiling) {
+  const TilingConnectivity cross = material_connectivity(mesh(pattern({{0, 1}}, 1.0), 12));
+  EXPECT_TRUE(cross.connected());
+  EXPECT_EQ(cross.rank, 3);
+  EXPECT_EQ(cross.index, 1);
+  // A star around the cell centre (V0–E0 stops halfway to the faces): one floating piece per cell.
+  const TilingConnectivity star = material_connectivity(mesh(pattern({{0, 4}}, 0.5), 16));
+  EXPECT_EQ(star.pieces, 1);
+  EXPECT_EQ(star.rank, 0);
+  EXPECT_FALSE(star.connected());
+  EXPECT_NE(star.describe().find("floating"), std::string::npos);
+  // Bars along the cell edges only (V2–V3): a simple cubic grid, connected.
+  EXPECT_TRUE(material_connectivity(mesh(pattern({{2, 3}}, 0.8), 12)).connected());
+}
+
+TEST(CellMesh, ThickFaceBarsEncloseTheCellCentre) {
+  // Bars V1–V2, V1–V3, V2–V3 lie in the cell faces; at 1.5 mm they close every face.
+  const CellMesh closed = mesh(pattern({{1, 2}, {1, 3}, {2, 3}}, 1.5), 16);
+  EXPECT_EQ(closed.enclosed_voids, 1);
+  EXPECT_EQ(mesh(pattern({{1, 2}, {1, 3}, {2, 3}}, 0.6), 16).enclosed_voids, 0);
+  EXPECT_EQ(mesh(pattern({{0, 1}}, 1.0), 16).enclosed_voids, 0);
+}
+
+TEST(CellMesh, RejectsAsymmetricNetworks) {
+  WireNetwork w;
+  w.positions = {Vec3(-1, 0, 0), Vec3(1, 0, 0)};
+  w.edges = {{0, 1}};
+  w.thickness_mm = {1.0, 1.0};
+  EXPECT_THROW(mesh_cell(w), InputError);
+}
+
+TEST(CubicHomogenize, OctantSolverEqualsTheFullPeriodicSolver) {
+  for (const auto& [p, n] : {std::pair{pattern({{0, 1}}, 1.0), 12}, std::pair{pattern({{1, 14}, {3, 14}}, 0.8), 8}}) {
+    const CellMesh c = mesh(p, n);
+    const auto full = homogenize_tets(c.tets, cell_options(c));
+    const auto octant = homogenize_cubic_cell(c.tets, cell_options(c));
+    EXPECT_LE((full.stiffness - octant.stiffness).norm(), 1e-9 * full.stiffness.norm());
+    EXPECT_NEAR(full.volume_fraction, octant.volume_fraction, 1e-12);
+    EXPECT_NEAR(octant.volume_fraction, c.volume_fraction, 1e-12);
+    EXPECT_LT(octant.dofs * 4, full.dofs);
+  }
+}
+
+TEST(CubicHomogenize, PatternsArePositiveDefiniteAndBelowHashinShtrikman) {
+  const double e = 200, nu = 0.35;
+  const double k0 = e / (3 * (1 - 2 * nu)), g0 = e / (2 * (1 + nu));
+  for (const Pattern& p : {pattern({{0, 1}}, 1.0), pattern({{0, 3}}, 1.0), pattern({{1, 14}, {3, 14}}, 0.8)}) {
+    const CellMesh c = mesh(p, 12);
+    const auto r = homogenize_cubic_cell(c.tets, cell_options(c));
+    const Matrix6d& ch = r.stiffness;
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6d>(ch).eigenvalues().minCoeff(), 0.0);
+    const auto hs = hashin_shtrikman_upper_porous(k0, g0, r.volume_fraction);
+    EXPECT_LT((ch(0, 0) + 2 * ch(0, 1)) / 3.0, hs.bulk);
+    EXPECT_LT((ch(0, 0) - ch(0, 1) + 3 * ch(3, 3)) / 5.0, hs.shear);
+  }
+}
+
+TEST(CubicHomogenize, RejectsCellsWithoutTheCubeSymmetry) {
+  // A bar along x only.
+  std::vector<std::uint8_t> solid(4 * 4 * 4, 0);
+  for (int i = 0; i < 4; ++i) solid[(1 * 4 + 1) * 4 + i] = solid[(1 * 4 + 2) * 4 + i] = solid[(2 * 4 + 1) * 4 + i] =
+                                  solid[(2 * 4 + 2) * 4 + i] = 1;
+  EXPECT_THROW(homogenize_cubic_cell(voxel_tet_mesh(solid, 4, 4, 4, 1.0)), InputError);
 }
 
 }  // namespace
