@@ -63,4 +63,20 @@ std::string blas_description() {
   return "reference BLAS (or unknown)";
 }
 
+ScopedBlasThreads::ScopedBlasThreads(int threads) {
+  using GetFn = int (*)();
+  using SetFn = void (*)(int);
+  auto get = reinterpret_cast<GetFn>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  auto set = reinterpret_cast<SetFn>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (!get || !set) return;
+  previous_ = get();
+  set(threads);
+}
+
+ScopedBlasThreads::~ScopedBlasThreads() {
+  if (previous_ <= 0) return;
+  using SetFn = void (*)(int);
+  if (auto set = reinterpret_cast<SetFn>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(previous_);
+}
+
 }  // namespace fabkit

@@ -40,4 +40,18 @@ class SparseCholesky {
 //! "reference BLAS" (benchmarks record this, since supernodal speed depends on it).
 std::string blas_description();
 
+//! Limits OpenBLAS to `threads` threads for the scope (no-op on other BLAS): for callers that run
+//! several factorizations on their own threads, where BLAS threads would oversubscribe the cores.
+//! Process-wide, so not for use while unrelated BLAS work runs concurrently.
+class ScopedBlasThreads {
+ public:
+  explicit ScopedBlasThreads(int threads);
+  ~ScopedBlasThreads();
+  ScopedBlasThreads(const ScopedBlasThreads&) = delete;
+  ScopedBlasThreads& operator=(const ScopedBlasThreads&) = delete;
+
+ private:
+  int previous_ = 0;
+};
+
 }  // namespace fabkit

@@ -77,7 +77,8 @@ class StrutField {
 
 // Root of f(t) = field(a + t (b − a)) on [0, 1] with f(0), f(1) of opposite signs: Illinois
 // false position (superlinear, keeps the bracket).
-double find_crossing(const StrutField& field, const Vec3& a, const Vec3& b, double fa, double fb, double ftol) {
+template <typename Field>
+double find_crossing(const Field& field, const Vec3& a, const Vec3& b, double fa, double fb, double ftol) {
   double t0 = 0.0, t1 = 1.0;
   int side = 0;
   for (int it = 0; it < 60; ++it) {
@@ -345,6 +346,255 @@ std::vector<Strut> wire_struts(const WireNetwork& wire) {
   return out;
 }
 
+// Isosurface stuffing of the material in the base tetrahedron T at one resolution, for the
+// distance field shifted by an offset (the material is {field < offset}).
+class BaseMesher {
+ public:
+  BaseMesher(int n, const StrutField& field, const CellMeshOptions& options)
+      : n_(n), d_(n), side_(n + 1), h_(2.0 / n), field_(field), options_(options) {
+    // Lattice vertices of T: doubled coordinates D ≥ I ≥ J ≥ K ≥ 0 over [0, 1] (cube corners:
+    // all even; face centres: two odd; cube centres: all odd), and the 24-tet split of each cube
+    // (centre, face centre, face edge) kept where the tet lies in T.
+    vertex_of_.assign(static_cast<size_t>(side_) * side_ * side_, -1);
+    const auto vertex = [&](const std::array<int, 3>& q) {
+      int& v = vertex_of_[(static_cast<size_t>(q[0]) * side_ + q[1]) * side_ + q[2]];
+      if (v < 0) {
+        v = static_cast<int>(lattice_.size());
+        lattice_.push_back(q);
+      }
+      return v;
+    };
+    const int m = n / 2;
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j <= i; ++j)
+        for (int k = 0; k <= j; ++k) {
+          const std::array<int, 3> c{2 * i + 1, 2 * j + 1, 2 * k + 1};
+          const std::array<int, 3> idx{i, j, k};
+          for (int a = 0; a < 3; ++a)
+            for (int s = 0; s < 2; ++s) {
+              std::array<int, 3> f = c;
+              f[a] = 2 * (idx[a] + s);
+              const int b = (a + 1) % 3, cc = (a + 2) % 3;
+              const int lo_b = 2 * idx[b], lo_c = 2 * idx[cc];
+              const int corner[4][2] = {{lo_b, lo_c}, {lo_b + 2, lo_c}, {lo_b + 2, lo_c + 2}, {lo_b, lo_c + 2}};
+              for (int e = 0; e < 4; ++e) {
+                std::array<int, 3> p0 = f, p1 = f;
+                p0[b] = corner[e][0];
+                p0[cc] = corner[e][1];
+                p1[b] = corner[(e + 1) % 4][0];
+                p1[cc] = corner[(e + 1) % 4][1];
+                std::array<int, 3> sum;
+                for (int q = 0; q < 3; ++q) sum[q] = c[q] + f[q] + p0[q] + p1[q];
+                if (!(sum[0] > sum[1] && sum[1] > sum[2] && sum[2] > 0 && sum[0] < 4 * d_)) continue;
+                background_.push_back({vertex(c), vertex(f), vertex(p0), vertex(p1)});
+              }
+            }
+        }
+    nv_ = static_cast<int>(lattice_.size());
+    lattice_pos_.resize(nv_);
+    planes_.resize(nv_);
+    for (int v = 0; v < nv_; ++v) {
+      const auto& l = lattice_[v];
+      lattice_pos_[v] = Vec3(l[0], l[1], l[2]) / static_cast<double>(d_);
+      planes_[v] =
+          static_cast<unsigned char>((l[0] == l[1]) | (l[1] == l[2]) << 1 | (l[2] == 0) << 2 | (l[0] == d_) << 3);
+    }
+    background_volume_.resize(background_.size());
+    for (size_t t = 0; t < background_.size(); ++t) {
+      auto& b = background_[t];
+      double v = signed_volume(lattice_pos_[b[0]], lattice_pos_[b[1]], lattice_pos_[b[2]], lattice_pos_[b[3]]);
+      if (v < 0) {
+        std::swap(b[2], b[3]);
+        v = -v;
+      }
+      background_volume_[t] = v;
+    }
+    vertex_tets_.resize(nv_);
+    vertex_edges_.resize(nv_);
+    for (size_t t = 0; t < background_.size(); ++t) {
+      const auto& b = background_[t];
+      for (int q = 0; q < 4; ++q) vertex_tets_[b[q]].push_back(static_cast<int>(t));
+      for (int q = 0; q < 4; ++q)
+        for (int r = q + 1; r < 4; ++r) {
+          const auto [it, fresh] = edge_id_.emplace(pair_key(b[q], b[r]), static_cast<int>(edges_.size()));
+          if (fresh) {
+            edges_.push_back({std::min(b[q], b[r]), std::max(b[q], b[r])});
+            vertex_edges_[b[q]].push_back(it->second);
+            vertex_edges_[b[r]].push_back(it->second);
+          }
+        }
+    }
+    no_snap_.assign(nv_, 0);
+  }
+
+  int vertices() const { return nv_; }
+  int background_tets() const { return static_cast<int>(background_.size()); }
+  double phi(int v) const { return phi_[v]; }
+  double phi_at(int I, int J, int K) const {
+    const int v = vertex_of_[(static_cast<size_t>(I) * side_ + J) * side_ + K];
+    return v >= 0 ? phi_[v] : field_(Vec3(I, J, K) / static_cast<double>(d_)) - offset_;
+  }
+  const std::vector<Vec3>& positions() const { return pos_; }
+  int snapped() const { return snapped_; }
+  int dropped() const { return dropped_; }
+
+  //! Values of the shifted field at the lattice, then the snap step.
+  void evaluate(double offset) {
+    offset_ = offset;
+    phi_.resize(nv_);
+    for (int v = 0; v < nv_; ++v) {
+      phi_[v] = field_(lattice_pos_[v]) - offset;
+      // A lattice vertex exactly on the surface counts as outside (simulation of simplicity):
+      // only snapped vertices are on the surface, and they can be undone.
+      if (phi_[v] == 0) phi_[v] = std::numeric_limits<double>::min();
+    }
+    crossing_.assign(edges_.size(), std::nan(""));
+    snap();
+  }
+
+  //! Undoes the snap of lattice vertex v for good (if it was snapped). Returns whether it was.
+  bool unsnap(int v) {
+    if (v >= nv_ || value_[v] != 0 || no_snap_[v]) return false;
+    no_snap_[v] = 1;
+    value_[v] = phi_[v];
+    pos_[v] = lattice_pos_[v];
+    --snapped_;
+    return true;
+  }
+
+  //! The cut step: the material tets of T (ids into positions(), which gains the cut points).
+  std::vector<std::array<int, 4>> cut() {
+    pos_.resize(nv_);
+    cut_vertex_.clear();
+    dropped_ = 0;
+    const double min_volume = 1e-14 * h_ * h_ * h_;
+    std::vector<std::array<int, 4>> tets;
+    for (const auto& b : background_) {
+      int minus[4], zero[4], plus[4], nm = 0, nz = 0, np = 0;
+      for (int q = 0; q < 4; ++q) {
+        const int s = sign_of(value_[b[q]]);
+        (s < 0 ? minus[nm++] : s > 0 ? plus[np++] : zero[nz++]) = b[q];
+      }
+      if (nm == 0) continue;
+      if (np == 0) {
+        add_tet(tets, pos_, b, min_volume, dropped_);
+        continue;
+      }
+      if (nm == 1) {
+        std::array<int, 4> t{minus[0], 0, 0, 0};
+        int k = 1;
+        for (int q = 0; q < nz; ++q) t[k++] = zero[q];
+        for (int q = 0; q < np; ++q) t[k++] = cut_point(minus[0], plus[q]);
+        add_tet(tets, pos_, t, min_volume, dropped_);
+      } else if (nm == 2 && nz == 1) {
+        const int a = minus[0], bb = minus[1], c = zero[0], d = plus[0];
+        split_pyramid(c, {a, bb, cut_point(bb, d), cut_point(a, d)}, tets, pos_, min_volume, dropped_);
+      } else if (nm == 2) {
+        const int a = minus[0], bb = minus[1], c = plus[0], d = plus[1];
+        split_prism({a, cut_point(a, c), cut_point(a, d), bb, cut_point(bb, c), cut_point(bb, d)}, tets, pos_,
+                    min_volume, dropped_);
+      } else {
+        const int d = plus[0];
+        split_prism({minus[0], minus[1], minus[2], cut_point(minus[0], d), cut_point(minus[1], d), cut_point(minus[2], d)},
+                    tets, pos_, min_volume, dropped_);
+      }
+    }
+    return tets;
+  }
+
+  double volume(const std::vector<std::array<int, 4>>& tets) const {
+    double v = 0.0;
+    for (const auto& t : tets) v += signed_volume(pos_[t[0]], pos_[t[1]], pos_[t[2]], pos_[t[3]]);
+    return v;
+  }
+
+ private:
+  // Crossing parameter of an edge from its smaller id (both ends on the lattice).
+  double edge_t(int e) {
+    if (std::isnan(crossing_[e])) {
+      const auto [a, b] = edges_[e];
+      const StrutField& f = field_;
+      const double off = offset_;
+      const auto shifted = [&f, off](const Vec3& p) { return f(p) - off; };
+      crossing_[e] = find_crossing(shifted, lattice_pos_[a], lattice_pos_[b], phi_[a], phi_[b], 1e-10 * h_);
+    }
+    return crossing_[e];
+  }
+
+  int cut_point(int a, int b) {
+    const int e = edge_id_.at(pair_key(a, b));
+    const auto [it, fresh] = cut_vertex_.emplace(e, static_cast<int>(pos_.size()));
+    if (fresh) {
+      const auto [lo, hi] = edges_[e];
+      pos_.push_back(pos_[lo] + edge_t(e) * (pos_[hi] - pos_[lo]));
+    }
+    return it->second;
+  }
+
+  // A vertex close to the surface along an admissible edge (one inside every mirror plane the
+  // vertex lies on) moves onto it, unless that would flatten a tet (isosurface stuffing).
+  void snap() {
+    value_ = phi_;
+    pos_ = lattice_pos_;
+    snapped_ = 0;
+    for (int v = 0; v < nv_; ++v) {
+      if (no_snap_[v]) continue;
+      int best_edge = -1;
+      double best = options_.snap_fraction;
+      for (int e : vertex_edges_[v]) {
+        const int w = edges_[e][0] == v ? edges_[e][1] : edges_[e][0];
+        if (sign_of(value_[w]) * sign_of(value_[v]) >= 0) continue;
+        if ((planes_[v] & ~planes_[w]) != 0) continue;
+        const double t = edge_t(e);
+        const double from_v = edges_[e][0] == v ? t : 1.0 - t;
+        if (from_v < best) {
+          best = from_v;
+          best_edge = e;
+        }
+      }
+      if (best_edge < 0) continue;
+      const auto [a, b] = edges_[best_edge];
+      pos_[v] = lattice_pos_[a] + crossing_[best_edge] * (lattice_pos_[b] - lattice_pos_[a]);
+      bool ok = true;
+      for (int t : vertex_tets_[v]) {
+        const auto& bt = background_[t];
+        if (signed_volume(pos_[bt[0]], pos_[bt[1]], pos_[bt[2]], pos_[bt[3]]) <
+            options_.min_volume_ratio * background_volume_[t]) {
+          ok = false;
+          break;
+        }
+      }
+      if (!ok) {
+        pos_[v] = lattice_pos_[v];
+        continue;
+      }
+      value_[v] = 0.0;
+      ++snapped_;
+    }
+  }
+
+  int n_, d_, side_;
+  double h_;
+  const StrutField& field_;
+  const CellMeshOptions& options_;
+  std::vector<int> vertex_of_;
+  std::vector<std::array<int, 3>> lattice_;
+  std::vector<std::array<int, 4>> background_;
+  std::vector<double> background_volume_;
+  int nv_ = 0;
+  std::vector<Vec3> lattice_pos_;
+  std::vector<unsigned char> planes_;
+  std::unordered_map<std::uint64_t, int> edge_id_;
+  std::vector<std::array<int, 2>> edges_;
+  std::vector<std::vector<int>> vertex_tets_, vertex_edges_;
+  std::vector<char> no_snap_;
+  double offset_ = 0.0;
+  std::vector<double> phi_, value_, crossing_;
+  std::vector<Vec3> pos_;
+  std::unordered_map<int, int> cut_vertex_;
+  int snapped_ = 0, dropped_ = 0;
+};
+
 CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   if (wire.edges.empty()) throw InputError("wire network has no edges");
   check_symmetric(wire, 1e-7);
@@ -378,157 +628,52 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   }
   const StrutField field(near, Vec3::Constant(-h), Vec3::Constant(1.0 + h), std::clamp(n / 4, 1, 32), h);
 
-  // Lattice vertices of T: doubled coordinates D ≥ I ≥ J ≥ K ≥ 0 with an even count of odd
-  // coordinates... (corners: 0 odd, face centres: 2, cube centres: 3).
-  const int side = D + 1;
-  std::vector<int> vertex_of(static_cast<size_t>(side) * side * side, -1);
-  std::vector<std::array<int, 3>> lattice;
-  const auto vertex = [&](int I, int J, int K) {
-    int& v = vertex_of[(static_cast<size_t>(I) * side + J) * side + K];
-    if (v < 0) {
-      v = static_cast<int>(lattice.size());
-      lattice.push_back({I, J, K});
-    }
-    return v;
-  };
-  std::vector<std::array<int, 4>> background;
-  const int m = n / 2;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j <= i; ++j)
-      for (int k = 0; k <= j; ++k) {
-        const std::array<int, 3> c{2 * i + 1, 2 * j + 1, 2 * k + 1};
-        const std::array<int, 3> idx{i, j, k};
-        for (int a = 0; a < 3; ++a)
-          for (int s = 0; s < 2; ++s) {
-            std::array<int, 3> f = c;
-            f[a] = 2 * (idx[a] + s);
-            const int b = (a + 1) % 3, cc = (a + 2) % 3;
-            const int lo_b = 2 * idx[b], lo_c = 2 * idx[cc];
-            const int corner[4][2] = {{lo_b, lo_c}, {lo_b + 2, lo_c}, {lo_b + 2, lo_c + 2}, {lo_b, lo_c + 2}};
-            for (int e = 0; e < 4; ++e) {
-              std::array<int, 3> p0 = f, p1 = f;
-              p0[b] = corner[e][0];
-              p0[cc] = corner[e][1];
-              p1[b] = corner[(e + 1) % 4][0];
-              p1[cc] = corner[(e + 1) % 4][1];
-              std::array<int, 3> sum;
-              for (int q = 0; q < 3; ++q) sum[q] = c[q] + f[q] + p0[q] + p1[q];
-              if (!(sum[0] > sum[1] && sum[1] > sum[2] && sum[2] > 0 && sum[0] < 4 * D)) continue;
-              background.push_back({vertex(c[0], c[1], c[2]), vertex(f[0], f[1], f[2]), vertex(p0[0], p0[1], p0[2]),
-                                    vertex(p1[0], p1[1], p1[2])});
-            }
-          }
-      }
-  cell.background_tets = static_cast<int>(background.size());
-  const int nv = static_cast<int>(lattice.size());
-  std::vector<Vec3> pos(nv);
-  std::vector<unsigned char> planes(nv);
-  for (int v = 0; v < nv; ++v) {
-    const auto& l = lattice[v];
-    pos[v] = Vec3(l[0], l[1], l[2]) / static_cast<double>(D);
-    planes[v] = static_cast<unsigned char>((l[0] == l[1]) | (l[1] == l[2]) << 1 | (l[2] == 0) << 2 | (l[0] == D) << 3);
-  }
-  std::vector<double> background_volume(background.size());
-  for (size_t t = 0; t < background.size(); ++t) {
-    auto& b = background[t];
-    double v = signed_volume(pos[b[0]], pos[b[1]], pos[b[2]], pos[b[3]]);
-    if (v < 0) {
-      std::swap(b[2], b[3]);
-      v = -v;
-    }
-    background_volume[t] = v;
-  }
+  BaseMesher mesher(n, field, options);
+  cell.background_tets = mesher.background_tets();
   report(0.1);
 
-  // Signed distances; the original values also give the void test below.
-  std::vector<double> phi(nv);
-  for (int v = 0; v < nv; ++v) {
-    phi[v] = field(pos[v]);
-    // A lattice vertex exactly on the surface counts as outside (simulation of simplicity): only
-    // snapped vertices are on the surface, and the snap step can undo them.
-    if (phi[v] == 0) phi[v] = std::numeric_limits<double>::min();
-  }
-  report(0.3);
-
-  // Edges and incidences.
-  std::unordered_map<std::uint64_t, int> edge_id;
-  std::vector<std::array<int, 2>> edges;
-  std::vector<std::vector<int>> vertex_tets(nv), vertex_edges(nv);
-  for (size_t t = 0; t < background.size(); ++t) {
-    const auto& b = background[t];
-    for (int q = 0; q < 4; ++q) vertex_tets[b[q]].push_back(static_cast<int>(t));
-    for (int q = 0; q < 4; ++q)
-      for (int r = q + 1; r < 4; ++r) {
-        const auto [it, fresh] = edge_id.emplace(pair_key(b[q], b[r]), static_cast<int>(edges.size()));
-        if (fresh) {
-          edges.push_back({std::min(b[q], b[r]), std::max(b[q], b[r])});
-          vertex_edges[b[q]].push_back(it->second);
-          vertex_edges[b[r]].push_back(it->second);
-        }
+  // Volume correction: the stuffed surface is inscribed in the curved one, so the mesh misses
+  // volume of order h². Estimate the true volume by Richardson extrapolation from this grid and
+  // one twice as fine (V ≈ (4 V_{h/2} − V_h)/3), then offset the surface so that the mesh has it.
+  double offset = 0.0;
+  if (options.volume_correction) {
+    mesher.evaluate(0.0);
+    const double v0 = mesher.volume(mesher.cut());
+    BaseMesher fine(2 * n, field, options);
+    fine.evaluate(0.0);
+    const double v_fine = fine.volume(fine.cut());
+    const double target = (4.0 * v_fine - v0) / 3.0;
+    cell.volume_estimate_fraction = target * 48.0 / 8.0;
+    // Secant iterations on the offset; the volume jumps a little where snaps switch, so the
+    // best offset seen is kept.
+    double x0 = 0.0, f0 = v0 - target, x1 = 0.02 * h;
+    double best = 0.0, best_error = std::abs(f0);
+    for (int it = 0; it < 8 && best_error > 1e-5 * target; ++it) {
+      mesher.evaluate(x1);
+      const double f1 = mesher.volume(mesher.cut()) - target;
+      if (std::abs(f1) < best_error) {
+        best = x1;
+        best_error = std::abs(f1);
       }
+      if (f1 == f0) break;
+      const double x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+      x0 = x1;
+      f0 = f1;
+      x1 = std::clamp(x2, -0.5 * h, 0.5 * h);
+    }
+    offset = best;
   }
-  // Crossing parameter of an edge from its smaller id, for edges whose ends are still on the
-  // lattice (NaN = not computed).
-  std::vector<double> crossing(edges.size(), std::nan(""));
-  const double ftol = 1e-10 * h;
-  const auto edge_t = [&](int e) {
-    if (std::isnan(crossing[e])) {
-      const auto [a, b] = edges[e];
-      crossing[e] = find_crossing(field, pos[a], pos[b], phi[a], phi[b], ftol);
-    }
-    return crossing[e];
-  };
-
-  // Isosurface stuffing, snap step: a vertex close to the surface along an admissible edge (one
-  // inside every mirror plane the vertex lies on) moves onto it, unless that would flatten a tet.
-  std::vector<double> value = phi;
-  for (int v = 0; v < nv; ++v) {
-    if (value[v] == 0) continue;
-    int best_edge = -1;
-    double best = options.snap_fraction;
-    for (int e : vertex_edges[v]) {
-      const int w = edges[e][0] == v ? edges[e][1] : edges[e][0];
-      if (sign_of(value[w]) * sign_of(value[v]) >= 0) continue;
-      if ((planes[v] & ~planes[w]) != 0) continue;
-      const double t = edge_t(e);
-      const double from_v = edges[e][0] == v ? t : 1.0 - t;
-      if (from_v < best) {
-        best = from_v;
-        best_edge = e;
-      }
-    }
-    if (best_edge < 0) continue;
-    const auto [a, b] = edges[best_edge];
-    const Vec3 target = pos[a] + crossing[best_edge] * (pos[b] - pos[a]);
-    const Vec3 old = pos[v];
-    pos[v] = target;
-    bool ok = true;
-    for (int t : vertex_tets[v]) {
-      const auto& bt = background[t];
-      if (signed_volume(pos[bt[0]], pos[bt[1]], pos[bt[2]], pos[bt[3]]) < options.min_volume_ratio * background_volume[t]) {
-        ok = false;
-        break;
-      }
-    }
-    if (!ok) {
-      pos[v] = old;
-      continue;
-    }
-    value[v] = 0.0;
-    ++cell.snapped_vertices;
-  }
+  cell.offset_mm = offset * 0.5 * cell.cell_size_mm;
+  mesher.evaluate(offset);
   report(0.45);
 
   // Enclosed voids, on the full cell's grid at half the spacing, from values in T by symmetry.
   {
+    const int side = D + 1;
     std::vector<double> half_grid(static_cast<size_t>(side) * side * side, 0.0);
     for (int I = 0; I <= D; ++I)
       for (int J = 0; J <= I; ++J)
-        for (int K = 0; K <= J; ++K) {
-          const int v = vertex_of[(static_cast<size_t>(I) * side + J) * side + K];
-          half_grid[(static_cast<size_t>(I) * side + J) * side + K] =
-              v >= 0 ? phi[v] : field(Vec3(I, J, K) / static_cast<double>(D));
-        }
+        for (int K = 0; K <= J; ++K) half_grid[(static_cast<size_t>(I) * side + J) * side + K] = mesher.phi_at(I, J, K);
     const int g = 2 * D;
     std::vector<double> grid(static_cast<size_t>(g) * g * g);
     for (int i = 0; i < g; ++i)
@@ -543,52 +688,12 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
 
   // Cut, mirror, check; where the surface pinches (a non-manifold edge or vertex, which
   // under-resolved features can cause after snapping), undo the snaps there and cut again.
-  std::vector<char> no_snap(nv, 0);
   const double half = 0.5 * cell.cell_size_mm;
-  const double min_volume = 1e-14 * h * h * h;
+  const int nv = mesher.vertices();
   for (int round = 0;; ++round) {
-    pos.resize(nv);
-    std::unordered_map<int, int> cut_vertex;  // edge → vertex id
-    const auto cut = [&](int a, int b) {
-      const int e = edge_id.at(pair_key(a, b));
-      const auto [it, fresh] = cut_vertex.emplace(e, static_cast<int>(pos.size()));
-      if (fresh) {
-        const auto [lo, hi] = edges[e];
-        pos.push_back(pos[lo] + edge_t(e) * (pos[hi] - pos[lo]));
-      }
-      return it->second;
-    };
-    std::vector<std::array<int, 4>> tets;
-    cell.dropped_tets = 0;
-    for (const auto& b : background) {
-      int minus[4], zero[4], plus[4], nm = 0, nz = 0, np = 0;
-      for (int q = 0; q < 4; ++q) {
-        const int s = sign_of(value[b[q]]);
-        (s < 0 ? minus[nm++] : s > 0 ? plus[np++] : zero[nz++]) = b[q];
-      }
-      if (nm == 0) continue;
-      if (np == 0) {
-        add_tet(tets, pos, b, min_volume, cell.dropped_tets);
-        continue;
-      }
-      if (nm == 1) {
-        std::array<int, 4> t{minus[0], 0, 0, 0};
-        int k = 1;
-        for (int q = 0; q < nz; ++q) t[k++] = zero[q];
-        for (int q = 0; q < np; ++q) t[k++] = cut(minus[0], plus[q]);
-        add_tet(tets, pos, t, min_volume, cell.dropped_tets);
-      } else if (nm == 2 && nz == 1) {
-        const int a = minus[0], bb = minus[1], c = zero[0], d = plus[0];
-        split_pyramid(c, {a, bb, cut(bb, d), cut(a, d)}, tets, pos, min_volume, cell.dropped_tets);
-      } else if (nm == 2) {
-        const int a = minus[0], bb = minus[1], c = plus[0], d = plus[1];
-        split_prism({a, cut(a, c), cut(a, d), bb, cut(bb, c), cut(bb, d)}, tets, pos, min_volume, cell.dropped_tets);
-      } else {
-        const int d = plus[0];
-        split_prism({minus[0], minus[1], minus[2], cut(minus[0], d), cut(minus[1], d), cut(minus[2], d)}, tets, pos,
-                    min_volume, cell.dropped_tets);
-      }
-    }
+    const std::vector<std::array<int, 4>> tets = mesher.cut();
+    const std::vector<Vec3>& pos = mesher.positions();
+    cell.dropped_tets = mesher.dropped();
     if (tets.empty()) throw InputError("the bars leave the cell empty at this resolution");
 
     // The 48 mirror images, merged by exact coordinates; origin = the T vertex of each node.
@@ -656,18 +761,14 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
     int undone = 0;
     for (int sv : bad) {
       const int v = origin[surface_node[sv]];
-      if (v < nv && value[v] == 0 && phi[v] != 0 && !no_snap[v]) {
-        no_snap[v] = 1;
-        value[v] = phi[v];
-        const auto& l = lattice[v];
-        pos[v] = Vec3(l[0], l[1], l[2]) / static_cast<double>(D);
-        --cell.snapped_vertices;
+      if (v < nv && mesher.unsnap(v)) {
         ++cell.unsnapped_vertices;
         ++undone;
       }
     }
     if (undone == 0 || round >= 20) break;
   }
+  cell.snapped_vertices = mesher.snapped();
   report(0.8);
 
   // Volume and quality.

@@ -50,13 +50,17 @@ struct CellMeshOptions {
   //! Grid intervals across the cell (even; the cell is 2 cell units wide). 0 = automatic: the
   //! smallest even number with spacing ≤ (thinnest radius) / cells_per_radius, at least 8.
   int resolution = 0;
-  double cells_per_radius = 1.5;
+  double cells_per_radius = 2.0;
   //! Isosurface stuffing: a vertex within this fraction of an edge's length from the surface
   //! snaps onto it (Labelle & Shewchuk 2007 use 0.2–0.4 for their lattice).
   double snap_fraction = 0.3;
   //! A snap is refused if it would leave an incident tet with less than this fraction of its
   //! background volume (keeps the quality bound; the crossing tets are then cut instead).
   double min_volume_ratio = 0.1;
+  //! Offset the surface so that the mesh's volume equals the Richardson estimate of the curved
+  //! solid's (from this grid and one twice as fine): removes the O(h²) volume deficit of the
+  //! inscribed surface, the leading discretization error of C^H for bar lattices.
+  bool volume_correction = true;
   //! Cell size of the output in mm; 0 = the network's cell_size_mm. Geometry (thicknesses
   //! included) scales with it.
   double cell_size_mm = 0.0;
@@ -70,6 +74,9 @@ struct CellMesh {
   int resolution = 0;
   double volume_mm3 = 0.0;
   double volume_fraction = 0.0;
+  //! Richardson estimate of the curved solid's volume fraction (volume_correction; else 0).
+  double volume_estimate_fraction = 0.0;
+  double offset_mm = 0.0;         //!< outward offset of the surface applied by volume_correction
   double min_dihedral_deg = 0.0;  //!< over all tets
   double max_dihedral_deg = 0.0;
   int snapped_vertices = 0;  //!< in the base tetrahedron

@@ -173,6 +173,9 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
     out.dofs = n_free;
     return out;
   };
+  // The two cases factor on two threads, each with a single-threaded BLAS (measured: 2× faster
+  // than two-threaded BLAS in each on 2 cores).
+  const ScopedBlasThreads blas_threads(1);
   CaseResult shear;
   std::exception_ptr shear_error;
   std::thread shear_thread([&] {

@@ -22,9 +22,10 @@ Pattern pattern(std::vector<BaseEdge> edges, double thickness_mm) {
   return Pattern::from_topology(std::move(edges), ThicknessOn::kNodes, thickness_mm);
 }
 
-CellMesh mesh(const Pattern& p, int resolution) {
+CellMesh mesh(const Pattern& p, int resolution, bool volume_correction = true) {
   CellMeshOptions o;
   o.resolution = resolution;
+  o.volume_correction = volume_correction;
   return mesh_cell(expand_pattern(p), o);
 }
 
@@ -58,12 +59,20 @@ TEST(CellMesh, CrossVolumeConvergesToTheTricylinderUnion) {
   const double exact = (3 * kPi * r * r * 2 - 16 * r * r * r + 8 * (2 - std::sqrt(2.0)) * r * r * r) / 8.0;
   double previous = 1.0;
   for (int n : {12, 24, 48}) {
-    const CellMesh c = mesh(pattern({{0, 1}}, 1.0), n);
+    const CellMesh c = mesh(pattern({{0, 1}}, 1.0), n, false);
     const double error = std::abs(c.volume_fraction - exact) / exact;
     EXPECT_LT(error, previous / 3) << n;  // second order: ÷4 per halving of h
     previous = error;
   }
   EXPECT_LT(previous, 0.005);
+  // The volume correction (Richardson estimate from n and 2n, then an offset surface) is
+  // closer at n = 16 than the plain mesh at n = 48.
+  for (int n : {12, 16, 24}) {
+    const CellMesh c = mesh(pattern({{0, 1}}, 1.0), n);
+    EXPECT_LT(std::abs(c.volume_fraction - exact) / exact, 0.003) << n;
+    EXPECT_NEAR(c.volume_fraction, c.volume_estimate_fraction, 1e-4 * exact) << n;
+    EXPECT_GT(c.offset_mm, 0.0);
+  }
 }
 
 TEST(CellMesh, MeshIsClosedExactlySymmetricAndPeriodic) {
