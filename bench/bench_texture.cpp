@@ -33,7 +33,25 @@ void homogenize(benchmark::State& state) {
   state.counters["peak_MiB"] = usage.ru_maxrss / 1024.0;
 }
 
+// The same meshes (O_h-symmetric: a centred cross on the symmetric 24-tet split) through the
+// octant solver (homogenize_cubic_cell), which must give the same C^H.
+void homogenize_cubic(benchmark::State& state) {
+  const auto mesh = cross_lattice(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  fabkit::texture::TetHomogenizationResult r;
+  for (auto _ : state) r = fabkit::texture::homogenize_cubic_cell(mesh);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["tets"] = r.tets;
+  state.counters["dofs"] = r.dofs;
+  state.counters["setup_s"] = r.seconds_setup;
+  state.counters["factor_s"] = r.seconds_factor;
+  state.counters["solve_s"] = r.seconds_solve;
+  state.counters["peak_MiB"] = usage.ru_maxrss / 1024.0;
+}
+
 }  // namespace
 
+// The cubic runs first: peak memory (ru_maxrss) only grows within the process.
+BENCHMARK(homogenize_cubic)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(homogenize)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_MAIN();

@@ -16,4 +16,11 @@ for b in bench_io bench_field bench_geodesic bench_texture; do
     --benchmark_format=json >"$results/$b.json"
 done
 LOAD_BEFORE=$load python3 "$here/bench/report.py" "$results" "$here/build-bench/apps/fabkit/fabkit" "$reps" >>"$here/BENCHMARKS.md"
+{
+  echo
+  echo "### Elastic-texture pipeline (inflate + mesh + homogenize, fabkit texture homogenize PATTERN)"
+  echo
+  python3 "$here/bench/texture_pipeline.py" "$here/build-bench/apps/fabkit/fabkit" "$reps" \
+    "$here"/examples/patterns/{cross,bcc,bccz}.json
+} >>"$here/BENCHMARKS.md"
 echo "bench: appended to BENCHMARKS.md" >&2

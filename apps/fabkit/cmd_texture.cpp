@@ -150,7 +150,12 @@ Json cell_json(const texture::CellMesh& cell) {
           {"volume_fraction", cell.volume_fraction},
           {"min_dihedral_deg", cell.min_dihedral_deg},
           {"max_dihedral_deg", cell.max_dihedral_deg},
-          {"snapped_vertices", cell.snapped_vertices}};
+          {"snapped_vertices", cell.snapped_vertices},
+          {"unsnapped_vertices", cell.unsnapped_vertices},
+          {"resolution", cell.resolution},
+          {"volume_estimate_fraction", cell.volume_estimate_fraction},
+          {"offset_mm", cell.offset_mm},
+          {"nodes", cell.tets.nodes.size()}};
 }
 
 struct MeshedCell {

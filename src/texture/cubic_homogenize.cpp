@@ -131,6 +131,10 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
           }
     }
   }
+  // Sum the duplicates once; the two cases then select their rows from the assembled matrix.
+  SparseMatrix k_full(3 * n_nodes, 3 * n_nodes);
+  k_full.setFromTriplets(triplets.begin(), triplets.end());
+  std::vector<Eigen::Triplet<double>>().swap(triplets);
   result.seconds_setup = seconds_since(t0);
 
   // Mirror conditions (see the header): bit k of mask[a] = component k vanishes on planes ⟂ a.
@@ -147,10 +151,14 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
         if (!(fixed & (1 << k))) free_of[3 * i + k] = n_free++;
     }
     std::vector<Eigen::Triplet<double>> reduced;
-    reduced.reserve(triplets.size());
-    for (const auto& tr : triplets) {
-      const int r = free_of[tr.row()], s = free_of[tr.col()];
-      if (r >= 0 && s >= 0) reduced.emplace_back(std::max(r, s), std::min(r, s), tr.value());
+    reduced.reserve(k_full.nonZeros());
+    for (int col = 0; col < k_full.outerSize(); ++col) {
+      const int s = free_of[col];
+      if (s < 0) continue;
+      for (SparseMatrix::InnerIterator it(k_full, col); it; ++it) {
+        const int r = free_of[it.row()];
+        if (r >= 0) reduced.emplace_back(std::max(r, s), std::min(r, s), it.value());
+      }
     }
     SparseMatrix k(n_free, n_free);
     k.setFromTriplets(reduced.begin(), reduced.end());
