@@ -52,6 +52,6 @@ void homogenize_cubic(benchmark::State& state) {
 }  // namespace
 
 // The cubic runs first: peak memory (ru_maxrss) only grows within the process.
-BENCHMARK(homogenize_cubic)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(homogenize_cubic)->Args({30, 6})->Args({36, 8})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(homogenize)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_MAIN();

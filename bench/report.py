@@ -33,7 +33,7 @@ TARGETS = {
     "homogenize/30/6/iterations:1": ("P2-tet homogenization, cross lattice, ~67k tets", 4700),
     "homogenize/36/7/iterations:1": ("P2-tet homogenization, cross lattice, ~110k tets", 9500),
     "homogenize_cubic/30/6/iterations:1": ("P2-tet homogenization, octant solver, cross lattice, ~67k tets", 2100),
-    "homogenize_cubic/36/7/iterations:1": ("P2-tet homogenization, octant solver, cross lattice, ~110k tets", 9500),
+    "homogenize_cubic/36/8/iterations:1": ("P2-tet homogenization, octant solver, cross lattice, ~140k tets", 9500),
 }
 
 

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/validate.h"
 #include "texture/cell_mesh.h"
 #include "texture/elasticity.h"
 #include "texture/enumerate.h"
@@ -135,14 +136,22 @@ TEST(CellMesh, EnumeratedTopologiesGiveClosedManifoldConnectedCells) {
   EXPECT_EQ(meshed, 101);
 }
 
-TEST(CellMesh, TilingRemovesTheSharedFacesAndStaysClosed) {
-  const CellMesh c = mesh(pattern({{0, 1}}, 1.0), 12);
-  const Mesh block = tile_surface(c, 3, 2, 1);
-  const SurfaceCheck check = check_surface(block);
-  EXPECT_TRUE(check.closed);
-  EXPECT_TRUE(check.manifold);
-  EXPECT_NEAR(check.volume, 6 * c.volume_mm3, 1e-9 * c.volume_mm3);
-  EXPECT_LT(block.faces.size(), 6 * c.surface.faces.size());
+TEST(CellMesh, TilesOfThreePatternsAreClosedManifoldAndFreeOfSelfIntersections) {
+  // cross, bcc and bcc + cell edges (examples/patterns/) at their default resolutions.
+  for (const Pattern& p : {pattern({{0, 1}}, 1.0), pattern({{0, 3}}, 1.0), pattern({{0, 3}, {2, 3}}, 0.8)}) {
+    const CellMesh c = mesh_cell(expand_pattern(p));
+    const Mesh block = tile_surface(c, 3, 2, 1);
+    const SurfaceCheck check = check_surface(block);
+    EXPECT_TRUE(check.closed);
+    EXPECT_TRUE(check.manifold);
+    EXPECT_NEAR(check.volume, 6 * c.volume_mm3, 1e-9 * c.volume_mm3);
+    EXPECT_LT(block.faces.size(), 6 * c.surface.faces.size());
+    // Exact predicates (CGAL), independent of the mesher.
+    const MeshInfo info = mesh_info(block);
+    EXPECT_EQ(info.self_intersections, 0);
+    EXPECT_EQ(info.components, 1);
+    EXPECT_TRUE(info.watertight);
+  }
 }
 
 TEST(CellMesh, ConnectivityOfTheTiling) {
