@@ -401,6 +401,8 @@ TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
     // Thick bars close the cell faces around the empty centre.
     expect_texture_rejected(c + pattern_path("closed_cage.json") + " --resolution 12",
                             "closed_cage.json: encloses 1 void(s)");
+    expect_texture_rejected(c + pattern_path("self_intersecting.json"),
+                            "self_intersecting.json: edges V0-V2 and V1-E1 intersect");
     expect_texture_rejected(c + pattern_path("missing.json"), "missing.json");
     expect_texture_rejected(c + cross + " --resolution 7", "--resolution");
     expect_texture_rejected(c + cross + " --thickness 1mm", "--thickness: only for .wire");

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "core/error.h"
@@ -124,6 +125,7 @@ TEST(CellMesh, EnumeratedTopologiesGiveClosedManifoldConnectedCells) {
   // hardest case for the surface: features of a few grid cells).
   const Enumeration e = enumerate_topologies();
   int meshed = 0;
+  double min_dihedral = 180.0;
   for (size_t i = 0; i < e.topologies.size(); i += 12) {
     const CellMesh c = mesh(pattern(e.topologies[i].edges, 0.8), 12);
     const SurfaceCheck check = check_surface(c.surface);
@@ -131,15 +133,23 @@ TEST(CellMesh, EnumeratedTopologiesGiveClosedManifoldConnectedCells) {
                                                 << " boundary, " << check.non_manifold_edges << " non-manifold edges, "
                                                 << check.non_manifold_vertices << " non-manifold vertices";
     EXPECT_NEAR(check.volume, c.volume_mm3, 1e-9 * c.volume_mm3);
+    min_dihedral = std::min(min_dihedral, c.min_dihedral_deg);
     ++meshed;
   }
   EXPECT_EQ(meshed, 101);
+  // At this under-resolved grid (about one spacing per bar radius) a few cells need a snap undone
+  // where the surface pinched, and the cuts next to that vertex leave slivers (measured 0.29°);
+  // the default resolution (spacing ≤ radius / 2) stays above 10° (next test).
+  std::printf("smallest dihedral angle over the %d cells: %.2f degrees\n", meshed, min_dihedral);
+  EXPECT_GT(min_dihedral, 0.1);
 }
 
 TEST(CellMesh, TilesOfThreePatternsAreClosedManifoldAndFreeOfSelfIntersections) {
   // cross, bcc and bcc + cell edges (examples/patterns/) at their default resolutions.
   for (const Pattern& p : {pattern({{0, 1}}, 1.0), pattern({{0, 3}}, 1.0), pattern({{0, 3}, {2, 3}}, 0.8)}) {
     const CellMesh c = mesh_cell(expand_pattern(p));
+    EXPECT_GT(c.min_dihedral_deg, 10.0);
+    EXPECT_LT(c.max_dihedral_deg, 150.0);
     const Mesh block = tile_surface(c, 3, 2, 1);
     const SurfaceCheck check = check_surface(block);
     EXPECT_TRUE(check.closed);
