@@ -50,6 +50,7 @@ endif()
 
 add_subdirectory(src/core)
 add_subdirectory(src/texture)
+add_subdirectory(src/joinery)
 add_subdirectory(apps/fabkit)
 
 if(FABKIT_BUILD_TESTS)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Idempotent set-up for a fresh Debian 12 machine: installs only the Debian packages that are
-# missing (prusa-slicer is for the slow slicer test only), then extracts the test models from libcgal-demo into data/ (git-ignored).
+# missing (prusa-slicer, python3-ezdxf and librsvg2-bin check outputs in tests), then extracts the test models from libcgal-demo into data/ (git-ignored).
 # Usage: scripts/setup.sh            (packages + data)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -11,7 +11,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev
   libpolyclipping-dev lib3mf-dev libzip-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  prusa-slicer
+  prusa-slicer python3-ezdxf librsvg2-bin
 )
 
 missing=()

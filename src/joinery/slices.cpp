@@ -1,0 +1,212 @@
+#include "joinery/slices.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/slicing.h"
+
+namespace fabkit::joinery {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool point_in_ring(const Polygon2& ring, const Vec2& p) {
+  bool inside = false;
+  for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+    const Vec2& a = ring[i];
+    const Vec2& b = ring[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+}  // namespace
+
+SlicePlane SlicePlane::through(const Vec3& point, const Vec3& n) {
+  const Vec3 normal = n.normalized();
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::abs(normal[k]) < std::abs(normal[axis])) axis = k;
+  const Vec3 e = Vec3::Unit(axis);
+  SlicePlane p;
+  p.origin = point;
+  p.u = (e - e.dot(normal) * normal).normalized();
+  p.v = normal.cross(p.u);
+  return p;
+}
+
+Polygons2 cross_section(const Mesh& mesh, const Topology& topology, const SlicePlane& plane) {
+  Polygons2 rings;
+  for (const Polyline3& loop : slice_plane(mesh, topology, plane.origin, plane.normal())) {
+    if (!loop.closed || loop.points.size() < 3) continue;
+    Polygon2 ring;
+    ring.reserve(loop.points.size());
+    for (const Vec3& p : loop.points) ring.push_back(plane.to_2d(p));
+    rings.push_back(std::move(ring));
+  }
+  if (rings.empty()) return {};
+  return polygon_union(rings, {}, FillRule::kNonZero);
+}
+
+std::vector<Polygons2> region_pieces(const Polygons2& region) {
+  std::vector<int> outer;
+  for (int i = 0; i < static_cast<int>(region.size()); ++i)
+    if (signed_area(region[i]) > 0) outer.push_back(i);
+  std::vector<Polygons2> pieces(outer.size());
+  for (size_t k = 0; k < outer.size(); ++k) pieces[k].push_back(region[outer[k]]);
+  for (const Polygon2& ring : region) {
+    if (signed_area(ring) > 0 || ring.empty()) continue;
+    // The hole belongs to the smallest outer ring containing it.
+    int best = -1;
+    double best_area = 0.0;
+    for (size_t k = 0; k < outer.size(); ++k) {
+      const double area = signed_area(region[outer[k]]);
+      if (point_in_ring(region[outer[k]], ring[0]) && (best < 0 || area < best_area)) {
+        best = static_cast<int>(k);
+        best_area = area;
+      }
+    }
+    if (best >= 0) pieces[best].push_back(ring);
+  }
+  return pieces;
+}
+
+std::vector<std::array<double, 2>> line_intervals(const Polygons2& region, const Vec2& p, const Vec2& d) {
+  // Crossings with the winding change seen when sweeping t upwards: an edge going from the left
+  // of the line to its right (cross(d, q − p) from > 0 to < 0) enters a counter-clockwise ring.
+  std::vector<std::pair<double, int>> crossings;
+  const double dd = d.squaredNorm();
+  for (const Polygon2& ring : region)
+    for (size_t i = 0; i < ring.size(); ++i) {
+      const Vec2& q0 = ring[i];
+      const Vec2& q1 = ring[(i + 1) % ring.size()];
+      const double s0 = cross2(d, q0 - p), s1 = cross2(d, q1 - p);
+      const bool c0 = s0 < 0, c1 = s1 < 0;
+      if (c0 == c1) continue;
+      const Vec2 x = q0 + (s0 / (s0 - s1)) * (q1 - q0);
+      crossings.push_back({(x - p).dot(d) / dd, c1 ? +1 : -1});
+    }
+  std::sort(crossings.begin(), crossings.end());
+  std::vector<std::array<double, 2>> out;
+  int winding = 0;
+  double start = 0.0;
+  for (const auto& [t, dw] : crossings) {
+    const int before = winding;
+    winding += dw;
+    if (before == 0 && winding != 0) start = t;
+    if (before != 0 && winding == 0 && t > start) out.push_back({start, t});
+  }
+  return out;
+}
+
+std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_length_mm, const Vec3& up) {
+  const Vec3 na = a.plane.normal(), nb = b.plane.normal();
+  Vec3 d = na.cross(nb);
+  const double dn = d.norm();
+  if (dn < 1e-9) return {};
+  // A point on both planes: x = (h_a (n_b × d) + h_b (d × n_a)) / |d|², h = n · origin.
+  const double ha = na.dot(a.plane.origin), hb = nb.dot(b.plane.origin);
+  const Vec3 p = (ha * nb.cross(d) + hb * d.cross(na)) / (dn * dn);
+  d /= dn;
+  if (d.dot(up) < 0) d = -d;
+  const auto intervals = [&](const Slice& s) {
+    return line_intervals(s.region, s.plane.to_2d(p), Vec2(d.dot(s.plane.u), d.dot(s.plane.v)));
+  };
+  const auto ia = intervals(a), ib = intervals(b);
+  std::vector<Joint> out;
+  const double angle = std::acos(std::clamp(std::abs(na.dot(nb)), 0.0, 1.0));
+  for (const auto& x : ia)
+    for (const auto& y : ib) {
+      const double t0 = std::max(x[0], y[0]), t1 = std::min(x[1], y[1]);
+      if (t1 - t0 < min_length_mm) continue;
+      Joint j;
+      j.a = a.id;
+      j.b = b.id;
+      j.start = p + t0 * d;
+      j.end = p + t1 * d;
+      j.direction = d;
+      j.angle_rad = angle;
+      out.push_back(j);
+    }
+  return out;
+}
+
+double slit_width(double angle_rad, double thickness_mm) {
+  return (std::abs(std::tan(kPi / 2 - angle_rad)) + 1.0) * thickness_mm;
+}
+
+Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness_mm, double overshoot_mm) {
+  if (slice.id != joint.a && slice.id != joint.b) throw InternalError("slit_rectangle: slice is not in the joint");
+  const double sign = slice.id == joint.a ? 1.0 : -1.0;
+  const Vec2 m = slice.plane.to_2d(joint.middle());
+  const Vec2 dir = sign * Vec2(joint.direction.dot(slice.plane.u), joint.direction.dot(slice.plane.v)).normalized();
+  // Out through the boundary: the end of the interval of the line that contains the middle.
+  double t_end = 0.5 * joint.length();
+  for (const auto& iv : line_intervals(slice.region, m, dir))
+    if (iv[0] <= 1e-9 && iv[1] >= 0) t_end = std::max(t_end, iv[1]);
+  const double half = 0.5 * slit_width(joint.angle_rad, thickness_mm);
+  const Vec2 side(-dir.y(), dir.x());
+  Polygon2 r = {m - half * side, m - half * side + (t_end + overshoot_mm) * dir,
+                m + half * side + (t_end + overshoot_mm) * dir, m + half * side};
+  if (signed_area(r) < 0) std::reverse(r.begin(), r.end());
+  return r;
+}
+
+Structure waffle_structure(const Mesh& mesh, const WaffleOptions& options) {
+  if (!(options.spacing_mm > 0) || !(options.thickness_mm > 0))
+    throw InputError("waffle: spacing and thickness must be positive");
+  const Topology topology = build_topology(mesh);
+  Vec3 lo = mesh.positions[0], hi = mesh.positions[0];
+  for (const Vec3& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vec3 centre = 0.5 * (lo + hi), extent = hi - lo;
+  Structure s;
+  // Planes x = const: frame (y, z); planes y = const: frame (−x, z), so v is up in both.
+  for (int axis = 0; axis < 2; ++axis) {
+    const int count = std::max(1, static_cast<int>(std::floor(extent[axis] / options.spacing_mm)));
+    for (int k = 0; k < count; ++k) {
+      Slice slice;
+      slice.id = static_cast<int>(s.slices.size());
+      slice.plane.origin = centre;
+      slice.plane.origin[axis] = centre[axis] + (k - 0.5 * (count - 1)) * options.spacing_mm;
+      slice.plane.u = axis == 0 ? Vec3::UnitY() : Vec3(-Vec3::UnitX());
+      slice.plane.v = Vec3::UnitZ();
+      slice.region = cross_section(mesh, topology, slice.plane);
+      if (!slice.region.empty()) s.slices.push_back(std::move(slice));
+    }
+  }
+  for (const Slice& a : s.slices)
+    for (const Slice& b : s.slices) {
+      if (std::abs(a.plane.normal().x()) < 0.5 || std::abs(b.plane.normal().y()) < 0.5) continue;
+      for (const Joint& j : slice_joints(a, b, options.min_joint_mm)) s.joints.push_back(j);
+    }
+  return s;
+}
+
+std::vector<Polygons2> slit_regions(const Structure& structure, double thickness_mm) {
+  std::vector<Polygons2> slits(structure.slices.size());
+  std::vector<int> index_of;
+  for (size_t i = 0; i < structure.slices.size(); ++i) {
+    const int id = structure.slices[i].id;
+    if (id >= static_cast<int>(index_of.size())) index_of.resize(id + 1, -1);
+    index_of[id] = static_cast<int>(i);
+  }
+  for (const Joint& j : structure.joints)
+    for (int id : {j.a, j.b}) {
+      const int i = index_of.at(id);
+      slits[i].push_back(slit_rectangle(structure.slices[i], j, thickness_mm));
+    }
+  std::vector<Polygons2> out(structure.slices.size());
+  for (size_t i = 0; i < structure.slices.size(); ++i)
+    out[i] = slits[i].empty() ? structure.slices[i].region : polygon_difference(structure.slices[i].region, slits[i]);
+  return out;
+}
+
+}  // namespace fabkit::joinery
