@@ -25,6 +25,7 @@ void add_repair_command(CLI::App& app, const GlobalOptions& global, Action& acti
 void add_demo_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_field_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& action);
+void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& action);
 
 //! Checks an option value like "400mm" and returns millimetres (InputError otherwise).
 double length_option(const std::string& text, const std::string& name);

@@ -424,4 +424,57 @@ TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
 }
 
 }  // namespace
+TEST(Cli, JoineryWaffleOnHandWritesSheetsAssemblyAndPreview) {
+  const std::string out = testing::temp_dir() + "/hand";
+  const RunResult r = run("joinery " + testing::model_path("hand") + " --method waffle -q -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(out + "/report.json"));
+  const auto& stats = report["results"]["stats"];
+  EXPECT_TRUE(stats["connected"].get<bool>());
+  EXPECT_TRUE(stats["acyclic"].get<bool>());
+  EXPECT_GE(stats["slices"].get<int>(), 10);
+  EXPECT_GE(stats["joints"].get<int>(), stats["slices"].get<int>() - 1);  // a connected slice graph
+  const int sheets = stats["sheets"].get<int>();
+  ASSERT_GE(sheets, 1);
+  for (int k = 1; k <= sheets; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/sheets/sheet-%02d", k);
+    const std::string svg = slurp(out + name + ".svg");
+    EXPECT_NE(svg.find("width=\"600mm\""), std::string::npos);
+    EXPECT_NE(svg.find("id=\"cut\""), std::string::npos);
+    EXPECT_NE(slurp(out + name + ".dxf").find("CUT"), std::string::npos);
+  }
+  const auto assembly = nlohmann::json::parse(slurp(out + "/assembly.json"));
+  EXPECT_EQ(static_cast<int>(assembly["steps"].size()), stats["slices"].get<int>());
+  // Every joint appears as a mate on both of its slices.
+  int mates = 0;
+  for (const auto& step : assembly["steps"]) mates += static_cast<int>(step["mates"].size());
+  EXPECT_EQ(mates, 2 * stats["joints"].get<int>());
+  EXPECT_TRUE(fs::exists(out + "/structure.glb"));
+}
+
+TEST(Cli, JoineryBadInputsExitWithCode2AndNoOutput) {
+  const auto rejected = [](const std::string& args, const std::string& expect) {
+    const std::string outdir = testing::temp_dir();
+    const RunResult r = run("joinery " + args + " -q -o " + outdir + "/out");
+    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(expect), std::string::npos) << args << ": " << r.err;
+    EXPECT_TRUE(fs::is_empty(outdir)) << "partial output left behind for " << args;
+  };
+  const std::string hand = testing::model_path("hand");
+  // Two closed tetrahedra side by side: several components are refused.
+  const std::string two = testing::temp_dir() + "/two.off";
+  write_file(two,
+             "OFF\n8 8 0\n0 0 0\n10 0 0\n0 10 0\n0 0 10\n50 0 0\n60 0 0\n50 10 0\n50 0 10\n"
+             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n");
+  rejected(two + " --repair off", "two.off: 2 separate components");
+  rejected(hand + " --sheet 80x80mm", "does not fit the 80 x 80 mm sheet");
+  rejected(hand + " --radius 0.0005", "--radius");
+  rejected(hand + " --kerf 4mm", "--kerf");
+  rejected(hand + " --sheet 600by400", "--sheet");
+  rejected(hand + " --method field", "--method");
+  rejected(testing::model_path("lion") + " --repair off", "--repair auto");
+}
+
 }  // namespace fabkit

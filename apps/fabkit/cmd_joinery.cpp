@@ -1,0 +1,304 @@
+// `fabkit joinery MESH -o OUT`: a mesh becomes interlocking flat slices on laser-cutter sheets
+// with an assembly order (thesis chapter 3). This session: the axis-aligned baseline
+// (`--method waffle`, thesis Fig. 3.2a) through the shared slit, label, kerf, sheet and output
+// code; the field-aligned method (§3.4–3.6) plugs into the same Structure.
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/io/mesh_io.h"
+#include "core/output.h"
+#include "core/repair.h"
+#include "core/units.h"
+#include "core/validate.h"
+#include "joinery/sheets.h"
+#include "joinery/slices.h"
+
+namespace fabkit::cli {
+
+namespace {
+
+struct JoineryArgs {
+  std::string mesh;
+  std::string out;
+  std::string size = "400mm";
+  std::string thickness = "3mm";
+  std::string kerf = "0.15mm";
+  std::string sheet = "600x400mm";
+  std::string spacing = "3mm";
+  double radius = 0.05;
+  std::string method = "waffle";
+  std::string repair = "auto";
+};
+
+// "600x400mm" → {600, 400} (unit applies to both).
+std::array<double, 2> parse_sheet(const std::string& text) {
+  const auto x = text.find('x');
+  if (x == std::string::npos || x == 0) throw InputError("--sheet: expected WxH with a unit, e.g. 600x400mm");
+  std::string w = text.substr(0, x), h = text.substr(x + 1);
+  std::string unit;
+  while (!h.empty() && std::isalpha(static_cast<unsigned char>(h.back()))) {
+    unit.insert(unit.begin(), h.back());
+    h.pop_back();
+  }
+  if (unit.empty()) unit = "mm";
+  const double wm = length_option(w + unit, "--sheet"), hm = length_option(h + unit, "--sheet");
+  if (!(wm > 0 && hm > 0)) throw InputError("--sheet: both sides must be positive");
+  return {wm, hm};
+}
+
+Json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
+  using namespace joinery;
+  Report report("joinery", global.argc, global.argv);
+  Progress progress(global.quiet);
+  OutputDir dir(args.out);
+  const double thickness = length_option(args.thickness, "--thickness");
+  const double kerf = length_option(args.kerf, "--kerf");
+  const double part_spacing = length_option(args.spacing, "--spacing");
+  const auto sheet_size = parse_sheet(args.sheet);
+  if (!(thickness > 0)) throw InputError("--thickness: must be positive");
+  if (!(kerf >= 0) || kerf >= thickness) throw InputError("--kerf: must lie in [0, thickness)");
+  if (!(args.radius > 0 && args.radius <= 0.5)) throw InputError("--radius: must lie in (0, 0.5]");
+  const RepairMode mode = parse_repair_mode(args.repair);
+  for (const auto& [k, v] : std::initializer_list<std::pair<const char*, Json>>{
+           {"method", args.method}, {"size", args.size}, {"thickness_mm", thickness}, {"kerf_mm", kerf},
+           {"sheet_mm", {sheet_size[0], sheet_size[1]}}, {"spacing_mm", part_spacing}, {"radius", args.radius},
+           {"repair", args.repair}})
+    report.parameters()[k] = v;
+
+  Mesh mesh = read_input(args.mesh, args.size, report, progress);
+  RepairSummary repair;
+  {
+    auto stage = report.stage("validate", &progress);
+    RepairOptions options;
+    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
+    mesh = prepare_input(mesh, args.mesh, mode, &repair, options);
+    InfoOptions info_options;
+    info_options.self_intersections = false;
+    const MeshInfo info = mesh_info(mesh, info_options);
+    if (info.components != 1)
+      throw InputError(args.mesh + ": " + std::to_string(info.components) +
+                       " separate components; joinery builds one connected structure (split the model first)");
+  }
+  report.results()["repair"] = to_json(repair);
+
+  // Slices and joints.
+  Structure structure;
+  double diagonal = 0.0;
+  {
+    auto stage = report.stage("slices", &progress);
+    Vec3 lo = mesh.positions[0], hi = lo;
+    for (const Vec3& p : mesh.positions) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    diagonal = (hi - lo).norm();
+    WaffleOptions w;
+    w.thickness_mm = thickness;
+    w.spacing_mm = args.radius * diagonal;
+    w.min_joint_mm = 2.0 * thickness;
+    if (w.spacing_mm < thickness * 2)
+      throw InputError("--radius: slices " + std::to_string(w.spacing_mm) + " mm apart are closer than twice the " +
+                       "sheet thickness");
+    if ((hi - lo).x() / w.spacing_mm + (hi - lo).y() / w.spacing_mm > 400)
+      throw InputError("--radius: " + std::to_string(args.radius) + " would make more than 400 slices");
+    structure = waffle_structure(mesh, w);
+    report.parameters()["slice_spacing_mm"] = w.spacing_mm;
+  }
+  const int n_slices = static_cast<int>(structure.slices.size());
+  if (n_slices == 0) throw InfeasibleError(args.mesh + ": no slice plane meets the solid");
+
+  // Assembly order: the x slices stand first (slits open upwards), then the y slices are lowered
+  // onto them (slits open downwards). Step = index + 1; every joint's mates are known.
+  std::vector<std::vector<int>> mates(n_slices);
+  for (const Joint& j : structure.joints) {
+    mates[j.a].push_back(j.b);
+    mates[j.b].push_back(j.a);
+  }
+  // Connectivity of the slice graph.
+  std::vector<int> comp(n_slices);
+  std::iota(comp.begin(), comp.end(), 0);
+  const auto find = [&comp](int x) {
+    while (comp[x] != x) x = comp[x] = comp[comp[x]];
+    return x;
+  };
+  for (const Joint& j : structure.joints) comp[find(j.a)] = find(j.b);
+  int components = 0;
+  for (int i = 0; i < n_slices; ++i) components += find(i) == i;
+
+  // Parts: each piece of each slit slice, labelled with its step number; each slit with its mate's.
+  std::vector<Part> parts;
+  std::vector<int> part_slice;
+  int unlabelled = 0, unlabelled_slits = 0;
+  double cut_length = 0.0;
+  {
+    auto stage = report.stage("parts", &progress);
+    const std::vector<Polygons2> regions = slit_regions(structure, thickness);
+    for (int s = 0; s < n_slices; ++s) {
+      const auto pieces = region_pieces(regions[s]);
+      for (size_t k = 0; k < pieces.size(); ++k) {
+        Part part;
+        part.id = static_cast<int>(parts.size());
+        part.name = std::to_string(s + 1) + (pieces.size() > 1 ? "." + std::to_string(k + 1) : "");
+        part.cut = pieces[k];
+        if (!add_label(part, part.name)) ++unlabelled;
+        // Mate numbers beside the closed end of each slit of this slice that lies in this piece.
+        for (const Joint& j : structure.joints) {
+          if (j.a != s && j.b != s) continue;
+          const Slice& slice = structure.slices[s];
+          const Vec2 m = slice.plane.to_2d(j.middle());
+          const double sign = j.a == s ? 1.0 : -1.0;
+          const Vec2 dir = sign * Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
+          const Vec2 side(-dir.y(), dir.x());
+          const std::string text = std::to_string((j.a == s ? j.b : j.a) + 1);
+          const double h = std::min(4.0, 0.3 * j.length());
+          const Vec2 extent = text_extent(text, h);
+          bool placed = false;
+          // Text along the slit, starting at its closed end, up = away from the slit.
+          const double w = 0.5 * slit_width(j.angle_rad, thickness) + 1.0;
+          for (double offset : {w, -w - extent.y()}) {
+            const Vec2 origin = m + offset * side;
+            Polygons2 box = {{origin, origin + extent.x() * dir, origin + extent.x() * dir + extent.y() * side,
+                              origin + extent.y() * side}};
+            if (signed_area(box) < 0) std::reverse(box[0].begin(), box[0].end());
+            if (std::abs(signed_area(polygon_difference(box, part.cut))) > 1e-6) continue;
+            for (auto& stroke : stroke_text(text, h, origin, std::atan2(dir.y(), dir.x())))
+              part.engrave.push_back(std::move(stroke));
+            placed = true;
+            break;
+          }
+          if (!placed) ++unlabelled_slits;
+        }
+        for (const Polygon2& ring : part.cut)
+          for (size_t i = 0; i < ring.size(); ++i) cut_length += (ring[(i + 1) % ring.size()] - ring[i]).norm();
+        part.cut = kerf_compensate(part.cut, kerf);
+        parts.push_back(std::move(part));
+        part_slice.push_back(s);
+      }
+    }
+  }
+
+  // Sheets.
+  SheetOptions sheet;
+  sheet.width_mm = sheet_size[0];
+  sheet.height_mm = sheet_size[1];
+  sheet.spacing_mm = part_spacing;
+  Packing packing;
+  {
+    auto stage = report.stage("sheets", &progress);
+    packing = pack_parts(parts, sheet);
+    for (int k = 0; k < packing.sheets; ++k) {
+      char name[64];
+      std::snprintf(name, sizeof name, "sheets/sheet-%02d", k + 1);
+      write_sheet_svg(dir.file(std::string(name) + ".svg"), parts, packing, k, sheet);
+      write_sheet_dxf(dir.file(std::string(name) + ".dxf"), parts, packing, k, sheet);
+    }
+  }
+
+  // Assembly and preview.
+  {
+    auto stage = report.stage("write", &progress);
+    Json steps = Json::array();
+    for (int s = 0; s < n_slices; ++s) {
+      const Slice& slice = structure.slices[s];
+      const bool first_family = std::abs(slice.plane.normal().x()) > 0.5;
+      Json pieces = Json::array(), sheets = Json::array();
+      for (size_t p = 0; p < parts.size(); ++p)
+        if (part_slice[p] == s) {
+          pieces.push_back(parts[p].name);
+          sheets.push_back(packing.placements[p].sheet + 1);
+        }
+      Json mate_steps = Json::array();
+      for (int m : mates[s]) mate_steps.push_back(m + 1);
+      steps.push_back({{"step", s + 1},
+                       {"slice", s + 1},
+                       {"parts", pieces},
+                       {"sheets", sheets},
+                       {"plane_origin_mm", vec_json(slice.plane.origin)},
+                       {"plane_normal", vec_json(slice.plane.normal())},
+                       {"insertion", first_family ? "stand upright in place (slits open upwards)"
+                                                  : "lower from above onto the standing slices (slits open downwards)"},
+                       {"insertion_direction", first_family ? vec_json(Vec3::Zero()) : vec_json(-Vec3::UnitZ())},
+                       {"mates", mate_steps}});
+    }
+    Json assembly = {{"method", args.method}, {"steps", steps}};
+    {
+      const std::string text = assembly.dump(2);
+      std::FILE* f = std::fopen(dir.file("assembly.json").c_str(), "wb");
+      if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0)
+        throw InputError(dir.file("assembly.json") + ": cannot write");
+    }
+    // structure.glb: the input in grey and every slice's slit outline at ±τ/2 in its colour.
+    GlbScene scene;
+    scene.parts.push_back({mesh, {}, {}, {0.85f, 0.85f, 0.85f}, "input"});
+    const std::vector<Polygons2> regions = slit_regions(structure, thickness);
+    for (int s = 0; s < n_slices; ++s) {
+      GlbScene::Lines lines;
+      const float hue = static_cast<float>(s) / static_cast<float>(std::max(1, n_slices));
+      lines.color = {0.5f + 0.5f * std::cos(6.2832f * hue), 0.5f + 0.5f * std::cos(6.2832f * (hue + 0.33f)),
+                     0.5f + 0.5f * std::cos(6.2832f * (hue + 0.67f))};
+      const Slice& slice = structure.slices[s];
+      for (double side : {-0.5, 0.5})
+        for (const Polygon2& ring : regions[s]) {
+          std::vector<Vec3> loop;
+          for (const Vec2& p : ring) loop.push_back(slice.plane.to_3d(p) + side * thickness * slice.plane.normal());
+          if (!loop.empty()) loop.push_back(loop.front());
+          lines.polylines.push_back(std::move(loop));
+        }
+      scene.lines.push_back(std::move(lines));
+    }
+    write_glb(scene, dir.file("structure.glb"));
+  }
+
+  Json stats;
+  stats["method"] = args.method;
+  stats["slices"] = n_slices;
+  stats["pieces"] = parts.size();
+  stats["joints"] = structure.joints.size();
+  stats["connected"] = components == 1;
+  stats["components"] = components;
+  stats["acyclic"] = true;  // x slices stand, y slices are lowered onto them: no slice waits on a later one
+  stats["min_slit_margin_mm"] = 0.0;  // waffle slits meet at 90°: width = λ = τ exactly (eq. 3.1)
+  stats["sheets"] = packing.sheets;
+  stats["sheet_usage"] = packing.usage;
+  stats["cut_length_m"] = cut_length / 1000.0;
+  stats["unlabelled_parts"] = unlabelled;
+  stats["unlabelled_slits"] = unlabelled_slits;
+  report.results()["stats"] = stats;
+  report.write(dir.file("report.json"));
+  dir.commit();
+  progress.message(std::to_string(n_slices) + " slices, " + std::to_string(parts.size()) + " parts, " +
+                   std::to_string(structure.joints.size()) + " joints on " + std::to_string(packing.sheets) +
+                   " sheet(s)" + (components == 1 ? "" : " — WARNING: " + std::to_string(components) +
+                                                           " separate groups of slices") +
+                   "; wrote " + args.out + "/{sheets/, assembly.json, structure.glb, report.json}");
+  return 0;
+}
+
+}  // namespace
+
+void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& action) {
+  auto args = std::make_shared<JoineryArgs>();
+  CLI::App* cmd = app.add_subcommand("joinery", "Interlocking flat slices for a laser cutter, with assembly order (chapter 3)");
+  cmd->add_option("mesh", args->mesh, "Input mesh (.off .obj .ply .stl)")->required();
+  cmd->add_option("-o,--output", args->out, "Output folder: sheets/, assembly.json, structure.glb, report.json")
+      ->required();
+  cmd->add_option("--size", args->size, "Largest extent of the finished object")->capture_default_str();
+  cmd->add_option("--thickness", args->thickness, "Sheet thickness")->capture_default_str();
+  cmd->add_option("--kerf", args->kerf, "Laser kerf (cut paths are compensated by half of it)")->capture_default_str();
+  cmd->add_option("--sheet", args->sheet, "Sheet size WxH")->capture_default_str();
+  cmd->add_option("--spacing", args->spacing, "Least distance between parts on a sheet")->capture_default_str();
+  cmd->add_option("--radius", args->radius, "Slice spacing as a fraction of the bounding-box diagonal")
+      ->capture_default_str();
+  cmd->add_option("--method", args->method, "waffle: axis-aligned slices (thesis Fig. 3.2a)")
+      ->check(CLI::IsMember({"waffle"}))
+      ->capture_default_str();
+  cmd->add_option("--repair", args->repair, "auto: repair broken input; off: refuse it")->capture_default_str();
+  cmd->callback([args, &global, &action] { action = [args, &global] { return run_joinery(*args, global); }; });
+}
+
+}  // namespace fabkit::cli
