@@ -1,0 +1,63 @@
+// Field-aligned traces (joinery/traces.h) on a cylinder, whose curvature-aligned cross-field has
+// closed-form streamlines: circles around the axis and straight lines along it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/field/cross_field.h"
+#include "core/shapes.h"
+#include "joinery/traces.h"
+
+namespace fabkit::joinery {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(Traces, CylinderTracesAreCirclesAndAxialLines) {
+  const double r = 20, height = 100;
+  const int around = 48;
+  const Mesh mesh = shapes::cylinder(r, height, around, 25, true);
+  const Topology topo = build_topology(mesh);
+  const CrossField field = compute_cross_field(mesh, topo);
+  // A face on the side, half way up.
+  int face = -1;
+  for (int f = 0; f < mesh.num_faces() && face < 0; ++f) {
+    const Tri& t = mesh.faces[f];
+    const Vec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    if (std::abs(c.z() - 0.5 * height) < 3 && std::abs(face_normal(mesh, f).z()) < 0.1) face = f;
+  }
+  ASSERT_GE(face, 0);
+  int circles = 0, lines = 0;
+  for (int arm : {0, 1}) {
+    const Trace t = trace_from_face(mesh, topo, field.directions, face, arm);
+    const Vec3 n = t.plane.normal();
+    for (const Vec3& p : t.curve.points) EXPECT_NEAR((p - t.plane.origin).dot(n), 0.0, 1e-6);
+    if (std::abs(n.z()) > 0.99) {
+      // Around the axis: a closed loop, the regular polygon inscribed in the circle.
+      ++circles;
+      EXPECT_TRUE(t.closed);
+      const double polygon = 2 * around * r * std::sin(kPi / around);
+      EXPECT_NEAR(t.length, polygon, 0.02 * polygon);
+    } else {
+      // Along the axis: at least the side's full height, in a plane through the axis.
+      ++lines;
+      EXPECT_LT(std::abs(n.z()), 0.01);
+      EXPECT_GE(t.length, 0.97 * height);
+      EXPECT_FALSE(t.closed);
+    }
+  }
+  EXPECT_EQ(circles, 1);
+  EXPECT_EQ(lines, 1);
+}
+
+TEST(Traces, RejectsBadArguments) {
+  const Mesh mesh = shapes::icosphere(2, 10);
+  const Topology topo = build_topology(mesh);
+  const std::vector<Vec3> field(mesh.faces.size(), Vec3::UnitX());
+  EXPECT_THROW(trace_from_face(mesh, topo, field, -1, 0), std::exception);
+  EXPECT_THROW(trace_from_face(mesh, topo, field, 0, 2), std::exception);
+  EXPECT_THROW(trace_from_face(mesh, topo, std::vector<Vec3>(3, Vec3::UnitX()), 0, 0), std::exception);
+}
+
+}  // namespace
+}  // namespace fabkit::joinery
