@@ -90,6 +90,12 @@ rows.append(("fabkit repair cow (end to end)",
              timed(["repair", "-q", os.path.join(data, "cow.off"), "-o", "/tmp/fabkit-bench-cow.off"], reps), None))
 rows.append(("fabkit texture enumerate (end to end, 1 205 topologies)",
              timed(["texture", "enumerate", "-q", "-o", "/tmp/fabkit-bench-enum"], reps), 30000))
+rows.append(("fabkit joinery hand --method waffle (end to end)",
+             timed(["joinery", "-q", os.path.join(data, "hand.off"), "--method", "waffle", "-o",
+                    "/tmp/fabkit-bench-waffle-hand"], reps), None))
+rows.append(("fabkit joinery bunny00 --method waffle (end to end)",
+             timed(["joinery", "-q", os.path.join(data, "bunny00.off"), "--method", "waffle", "-o",
+                    "/tmp/fabkit-bench-waffle-bunny"], reps), None))
 rows.append(("fabkit repair lion (end to end)",
              timed(["repair", "-q", os.path.join(data, "lion.off"), "-o", "/tmp/fabkit-bench-lion.off"], reps), None))
 
