@@ -24,6 +24,7 @@ struct Walk {
   Vec3 end;                // last point within the plane tolerance
   int end_face = -1;
   bool returned = false;   // came back into the start face
+  double length = 0.0;     // of the streamline, up to `end`
 };
 
 // Follows the streamline from p in face f along d until it leaves the plane, a boundary or the
@@ -59,6 +60,7 @@ Walk walk(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& field
     if (exit_k < 0) break;
     const Vec3 q = p + best_t * d;
     if (std::abs((q - plane.origin).dot(pn)) > options.max_plane_distance_mm) break;
+    w.length += (q - p).norm();
     w.end = q;
     w.end_face = f;
     // The face across the exit edge.
@@ -146,18 +148,26 @@ Trace trace_from_face(const Mesh& mesh, const Topology& topology, const std::vec
     const int i_bwd = nearest_index(*loop, backward.faces.empty() ? trace.start_point : backward.end);
     const int step = along ? 1 : -1;
     const auto wrap = [&](int i) { return ((i % n_pts) + n_pts) % n_pts; };
-    // Walk from the start towards each end (only as far as the loop goes when open).
+    // Walk from the start towards each end (only as far as the loop goes when open), and never
+    // much farther along the loop than the streamline went: the plane arc and the streamline stay
+    // within the plane tolerance of each other, so their lengths are close.
     std::vector<Vec3> ahead, behind;
-    for (int i = at + (along ? 1 : 0), c = 0; c < n_pts; ++c, i += step) {
-      if (!loop->closed && (i < 0 || i >= n_pts)) break;
-      ahead.push_back(loop->points[wrap(i)]);
-      if (wrap(i) == i_fwd) break;
-    }
-    for (int i = at + (along ? 0 : 1), c = 0; c < n_pts; ++c, i -= step) {
-      if (!loop->closed && (i < 0 || i >= n_pts)) break;
-      behind.push_back(loop->points[wrap(i)]);
-      if (wrap(i) == i_bwd) break;
-    }
+    const double slack = 4.0 * options.max_plane_distance_mm;
+    const auto collect = [&](int first, int dir, int target, double budget, std::vector<Vec3>& out) {
+      Vec3 last = trace.start_point;
+      double run = 0.0;
+      for (int i = first, c = 0; c < n_pts; ++c, i += dir) {
+        if (!loop->closed && (i < 0 || i >= n_pts)) break;
+        const Vec3& q = loop->points[wrap(i)];
+        run += (q - last).norm();
+        if (run > budget) break;
+        out.push_back(q);
+        last = q;
+        if (wrap(i) == target) break;
+      }
+    };
+    collect(at + (along ? 1 : 0), step, i_fwd, 1.5 * forward.length + slack, ahead);
+    collect(at + (along ? 0 : 1), -step, i_bwd, 1.5 * backward.length + slack, behind);
     std::reverse(behind.begin(), behind.end());
     trace.curve.points = behind;
     trace.curve.points.push_back(trace.start_point);

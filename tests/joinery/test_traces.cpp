@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/field/cross_field.h"
 #include "core/shapes.h"
 #include "joinery/traces.h"
+#include "testing.h"
 
 namespace fabkit::joinery {
 namespace {
@@ -57,6 +59,45 @@ TEST(Traces, RejectsBadArguments) {
   EXPECT_THROW(trace_from_face(mesh, topo, field, -1, 0), std::exception);
   EXPECT_THROW(trace_from_face(mesh, topo, field, 0, 2), std::exception);
   EXPECT_THROW(trace_from_face(mesh, topo, std::vector<Vec3>(3, Vec3::UnitX()), 0, 0), std::exception);
+}
+
+}  // namespace
+}  // namespace fabkit::joinery
+
+namespace fabkit::joinery {
+namespace {
+
+TEST(Traces, HandTracesStayInTheirPlanesAndEndInsideTheTolerance) {
+  // A real scan (libcgal-demo hand, scaled to 400 mm): 150 traces from spread-out faces.
+  Mesh mesh = testing::load_model("hand");
+  Vec3 lo = mesh.positions[0], hi = lo;
+  for (const Vec3& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double scale = 400.0 / (hi - lo).maxCoeff();
+  for (Vec3& p : mesh.positions) p *= scale;
+  const Topology topo = build_topology(mesh);
+  const CrossField field = compute_cross_field(mesh, topo);
+  TraceOptions options;
+  options.max_plane_distance_mm = 2.0;
+  int open = 0, closed = 0;
+  double longest = 0;
+  for (int k = 0; k < 150; ++k) {
+    const int face = static_cast<int>((static_cast<long long>(k) * 7919) % mesh.num_faces());
+    const Trace t = trace_from_face(mesh, topo, field.directions, face, k % 2, options);
+    if (t.curve.points.empty()) continue;
+    const Vec3 n = t.plane.normal();
+    EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+    EXPECT_NEAR((t.start_point - t.plane.origin).norm(), 0.0, 1e-12);
+    for (const Vec3& p : t.curve.points) ASSERT_NEAR((p - t.plane.origin).dot(n), 0.0, 1e-6);
+    EXPECT_GT(t.length, 0.0);
+    (t.closed ? closed : open) += 1;
+    longest = std::max(longest, t.length);
+  }
+  EXPECT_GT(open + closed, 140);
+  EXPECT_GT(longest, 100.0);  // some traces run along a finger or around the palm
+  std::printf("hand: %d open, %d closed traces, longest %.1f mm\n", open, closed, longest);
 }
 
 }  // namespace
