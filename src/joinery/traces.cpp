@@ -1,6 +1,7 @@
 #include "joinery/traces.h"
 
 #include <algorithm>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "core/error.h"
@@ -19,6 +20,46 @@ Vec3 closest_arm(const Vec3& u, const Vec3& n, const Vec3& d) {
   return arms[best];
 }
 
+// Least-squares plane through a fixed point s (the start point: thesis §3.4.1, "constrained to
+// lie on the initial face"), refitted as separatrix points arrive: the normal is the eigenvector of
+// the smallest eigenvalue of Σ (q − s)(q − s)ᵀ. Until the points span a plane it is the initial
+// normal (start direction × face normal), or the line's direction × face normal once they span a
+// line.
+class PlaneFit {
+ public:
+  PlaneFit(const Vec3& s, const Vec3& initial_normal, const Vec3& face_normal)
+      : s_(s), normal_(initial_normal.normalized()), face_normal_(face_normal) {}
+
+  //! Adds q if every point, q included, stays within tol of the refitted plane.
+  bool try_add(const Vec3& q, double tol) {
+    const Vec3 r = q - s_;
+    const Eigen::Matrix3d m = scatter_ + r * r.transpose();
+    Vec3 normal = normal_;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+    const Eigen::Vector3d ev = eig.eigenvalues();
+    if (ev[2] > 0 && ev[1] > 1e-10 * ev[2]) {
+      normal = eig.eigenvectors().col(0);
+    } else if (ev[2] > 0) {
+      const Vec3 line = eig.eigenvectors().col(2);
+      const Vec3 c = line.cross(face_normal_);
+      if (c.norm() > 1e-9) normal = c.normalized();
+    }
+    for (const Vec3& p : points_)
+      if (std::abs((p - s_).dot(normal)) > tol) return false;
+    if (std::abs(r.dot(normal)) > tol) return false;
+    scatter_ = m;
+    normal_ = normal;
+    points_.push_back(q);
+    return true;
+  }
+  const Vec3& normal() const { return normal_; }
+
+ private:
+  Vec3 s_, normal_, face_normal_;
+  Eigen::Matrix3d scatter_ = Eigen::Matrix3d::Zero();
+  std::vector<Vec3> points_;
+};
+
 struct Walk {
   std::vector<int> faces;  // crossed, start face first
   Vec3 end;                // last point within the plane tolerance
@@ -30,13 +71,12 @@ struct Walk {
 // Follows the streamline from p in face f along d until it leaves the plane, a boundary or the
 // face budget, or re-enters the start face.
 Walk walk(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& field, int f, Vec3 p, Vec3 d,
-          const SlicePlane& plane, const TraceOptions& options) {
+          PlaneFit& plane, const TraceOptions& options) {
   Walk w;
   w.faces.push_back(f);
   w.end = p;
   w.end_face = f;
   const int start = f;
-  const Vec3 pn = plane.normal();
   for (int step = 0; step < options.max_faces; ++step) {
     // Exit of the ray p + t d through the face's edges (the one hit first ahead).
     const Tri& tri = mesh.faces[f];
@@ -59,7 +99,7 @@ Walk walk(const Mesh& mesh, const Topology& topo, const std::vector<Vec3>& field
     }
     if (exit_k < 0) break;
     const Vec3 q = p + best_t * d;
-    if (std::abs((q - plane.origin).dot(pn)) > options.max_plane_distance_mm) break;
+    if (!plane.try_add(q, options.max_plane_distance_mm)) break;
     w.length += (q - p).norm();
     w.end = q;
     w.end_face = f;
@@ -115,13 +155,14 @@ Trace trace_from_face(const Mesh& mesh, const Topology& topology, const std::vec
   const Vec3 n = face_normal(mesh, face);
   const Vec3 u = directions[face].normalized();
   trace.direction = arm == 0 ? u : n.cross(u).normalized();
-  // The plane contains the direction and the normal (thesis §3.4.1: fitted through the start face).
-  trace.plane = SlicePlane::through(trace.start_point, trace.direction.cross(n));
-
-  const Walk forward = walk(mesh, topology, directions, face, trace.start_point, trace.direction, trace.plane, options);
+  // Separatrix both ways from the start, with the plane refitted through the start point
+  // (thesis §3.4.1); it starts as the plane of the direction and the face normal.
+  PlaneFit fit(trace.start_point, trace.direction.cross(n), n);
+  const Walk forward = walk(mesh, topology, directions, face, trace.start_point, trace.direction, fit, options);
   Walk backward;
   if (!forward.returned)
-    backward = walk(mesh, topology, directions, face, trace.start_point, -trace.direction, trace.plane, options);
+    backward = walk(mesh, topology, directions, face, trace.start_point, -trace.direction, fit, options);
+  trace.plane = SlicePlane::through(trace.start_point, fit.normal());
 
   // The section loop through the start face.
   const auto loops = slice_plane(mesh, topology, trace.plane.origin, trace.plane.normal());

@@ -2,11 +2,12 @@
 // chooses slices from.
 //
 // From a start face, a streamline of the cross-field is traced both ways (per face the field's
-// arm closest to the transported previous direction, unfolded across each edge). The trace's
-// plane goes through the start point and contains the start direction and the face normal, so
-// the slice stands orthogonally on the surface along the field. Tracing stops where the streamline
-// leaves that plane by more than max_plane_distance_mm, where it hits a boundary, or where it comes
-// back to its start (a closed trace). The trace itself is the plane–mesh intersection between the
+// arm closest to the transported previous direction, unfolded across each edge). A plane through
+// the start point is fitted to the streamline's points as they come (least squares; it starts as
+// the plane of the start direction and the face normal, so the slice stands on the surface along
+// the field). Tracing stops where a new point would put some point farther than
+// max_plane_distance_mm from the refitted plane, where it hits a boundary, or where it comes back to
+// its start (a closed trace). The trace itself is the plane–mesh intersection between the
 // streamline's two ends: the arc of the section loop through the start face.
 #pragma once
 
@@ -27,7 +28,7 @@ struct Trace {
   int start_face = -1;
   Vec3 start_point = Vec3::Zero();
   Vec3 direction = Vec3::Zero();  //!< the field arm it started along (unit, tangent)
-  SlicePlane plane;               //!< through start_point, normal = direction × face normal
+  SlicePlane plane;               //!< through start_point, fitted to the streamline
   //! The plane–mesh arc between the streamline's ends (points only: curve.faces is filled
   //! for closed traces, empty for open arcs).
   Polyline3 curve;
