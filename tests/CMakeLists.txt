@@ -42,3 +42,4 @@ target_compile_definitions(test_refinement PRIVATE FABKIT_SOURCE_DIR="${PROJECT_
 fabkit_add_test(test_sheets joinery/test_sheets.cpp fast fabkit_joinery)
 fabkit_add_test(test_slices joinery/test_slices.cpp fast fabkit_joinery)
 fabkit_add_test(test_traces joinery/test_traces.cpp fast fabkit_joinery fabkit_core_field)
+fabkit_add_test(test_sampling joinery/test_sampling.cpp fast fabkit_joinery fabkit_core_field)

@@ -5,6 +5,7 @@ add_library(fabkit_joinery STATIC
   sheets.cpp
   slices.cpp
   traces.cpp
+  sampling.cpp
 )
 target_include_directories(fabkit_joinery PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_joinery PUBLIC fabkit_core_geometry fabkit_core_base fabkit_options)
