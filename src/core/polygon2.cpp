@@ -83,6 +83,21 @@ Polygons2 polygon_xor(const Polygons2& a, const Polygons2& b, FillRule fill) {
   return boolean(a, b, cl::ctXor, fill);
 }
 
+Polygons2 offset_polyline(const Polygon2& path, bool closed, double delta_mm, const OffsetOptions& options) {
+  check_mm(delta_mm, "offset");
+  if (!(delta_mm > 0)) throw InputError("polygon2: a polyline band needs a positive width");
+  if (!(options.arc_tolerance_mm > 0.0) || !std::isfinite(options.arc_tolerance_mm))
+    throw InputError("polygon2: arc_tolerance_mm must be a positive length");
+  const cl::JoinType join = options.join == JoinType::kRound   ? cl::jtRound
+                            : options.join == JoinType::kMiter ? cl::jtMiter
+                                                               : cl::jtSquare;
+  cl::ClipperOffset offset(options.miter_limit, options.arc_tolerance_mm * kClipperUnitsPerMm);
+  offset.AddPaths(to_clipper(Polygons2{path}), join, closed ? cl::etClosedLine : cl::etOpenRound);
+  cl::Paths out;
+  offset.Execute(out, delta_mm * kClipperUnitsPerMm);
+  return from_clipper(out);
+}
+
 Polygons2 offset_polygons(const Polygons2& polys, double delta_mm, const OffsetOptions& options) {
   check_mm(delta_mm, "offset");
   if (!(options.miter_limit >= 1.0) || !std::isfinite(options.miter_limit))

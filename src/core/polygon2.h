@@ -61,6 +61,12 @@ Polygons2 polygon_xor(const Polygons2& a, const Polygons2& b, FillRule fill = Fi
 //! or a non-positive arc_tolerance_mm.
 Polygons2 offset_polygons(const Polygons2& polys, double delta_mm, const OffsetOptions& options = {});
 
+//! The band of points within |delta_mm| of a polyline: both sides of an open path with round ends
+//! (`closed` false), or both sides of a closed ring (`closed` true: a ring-shaped band, unlike
+//! offset_polygons, which grows the enclosed area). delta_mm must be > 0. Same errors as
+//! offset_polygons.
+Polygons2 offset_polyline(const Polygon2& path, bool closed, double delta_mm, const OffsetOptions& options = {});
+
 //! Signed area (mm²) of one ring by the shoelace formula: positive when counter-clockwise.
 double signed_area(const Polygon2& poly);
 //! Sum of signed areas: the covered area of a well-formed set (holes count negatively).

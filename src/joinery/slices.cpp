@@ -157,6 +157,12 @@ Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness
   return r;
 }
 
+Polygons2 ribbon_region(const Polygons2& section, const Polygon2& trace, bool closed, double depth_mm) {
+  if (!(depth_mm > 0)) throw InputError("ribbon: the depth must be positive");
+  if (trace.size() < 2 || section.empty()) return {};
+  return polygon_intersection(section, offset_polyline(trace, closed, depth_mm));
+}
+
 Structure waffle_structure(const Mesh& mesh, const WaffleOptions& options) {
   if (!(options.spacing_mm > 0) || !(options.thickness_mm > 0))
     throw InputError("waffle: spacing and thickness must be positive");

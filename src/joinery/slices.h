@@ -69,6 +69,12 @@ double slit_width(double angle_rad, double thickness_mm);
 //! far past the boundary it extends.
 Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness_mm, double overshoot_mm = 1.0);
 
+//! A ribbon-shaped slice (thesis §3.3.4, §3.5): the part of a cross-section within depth_mm of a
+//! trace lying on the section's boundary (2D, the slice's frame), i.e. a strip of that depth inside
+//! the solid along the trace; where the section is thinner than twice the depth it is the whole
+//! section locally (the ribbon degenerates into a solid section there, §3.3.4).
+Polygons2 ribbon_region(const Polygons2& section, const Polygon2& trace, bool closed, double depth_mm);
+
 struct WaffleOptions {
   double spacing_mm = 40.0;    //!< distance between parallel slices
   double thickness_mm = 3.0;   //!< sheet thickness τ

@@ -93,5 +93,21 @@ TEST(Slices, SphereJointsAreItsChords) {
   EXPECT_EQ(discs, 2);
 }
 
+TEST(Slices, RibbonOfADiscIsAnAnnulusAndOfAnArcAPartialOne) {
+  // Section: disc of radius 50 (1 024-gon); trace: its boundary. Depth 8 → annulus.
+  const int n = 1024;
+  Polygon2 circle;
+  for (int i = 0; i < n; ++i) circle.push_back(50.0 * Vec2(std::cos(2 * kPi * i / n), std::sin(2 * kPi * i / n)));
+  const Polygons2 disc = {circle};
+  const double annulus = kPi * (50.0 * 50.0 - 42.0 * 42.0);
+  EXPECT_NEAR(signed_area(ribbon_region(disc, circle, true, 8.0)), annulus, 0.002 * annulus);
+  // Half the boundary (open arc): half the annulus plus the two round ends' quarter discs inside.
+  Polygon2 half(circle.begin(), circle.begin() + n / 2 + 1);
+  const double area = signed_area(ribbon_region(disc, half, false, 8.0));
+  EXPECT_NEAR(area, 0.5 * annulus + 2 * (kPi * 64.0 / 4), 0.02 * annulus);
+  // Deeper than the radius: the whole disc (degenerate ribbon = solid section).
+  EXPECT_NEAR(signed_area(ribbon_region(disc, circle, true, 60.0)), signed_area(disc), 1e-6 * signed_area(disc));
+}
+
 }  // namespace
 }  // namespace fabkit::joinery
