@@ -6,6 +6,7 @@ add_library(fabkit_joinery STATIC
   slices.cpp
   traces.cpp
   sampling.cpp
+  slice_graph.cpp
 )
 target_include_directories(fabkit_joinery PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_joinery PUBLIC fabkit_core_geometry fabkit_core_base fabkit_options)
