@@ -23,6 +23,9 @@ for p in cross bcc; do
   "$here/build/apps/fabkit/fabkit" texture homogenize "examples/patterns/$p.json" -o "$out/homogenize-$p" 2>&1 |
     tail -n 1
 done
-# Mesh joinery, axis-aligned baseline: hand.off (from libcgal-demo) as laser-cut interlocking
-# slices on 600x400 mm sheets (SVG + DXF), with the assembly order and a 3D preview.
-"$here/build/apps/fabkit/fabkit" joinery data/meshes/hand.off --method waffle -o "$out/joinery-hand" 2>&1 | tail -n 1
+# Mesh joinery: hand.off (from libcgal-demo) as laser-cut interlocking slices on 600x400 mm sheets
+# (SVG + DXF) with the assembly order and a 3D preview: field-aligned ribbons, then the waffle
+# baseline.
+for m in field waffle; do
+  "$here/build/apps/fabkit/fabkit" joinery data/meshes/hand.off --method "$m" -o "$out/joinery-hand-$m" 2>&1 | tail -n 1
+done

@@ -13,6 +13,9 @@
 #include "core/repair.h"
 #include "core/units.h"
 #include "core/validate.h"
+#include "core/field/cross_field.h"
+#include "core/geodesic.h"
+#include "joinery/field_structure.h"
 #include "joinery/sheets.h"
 #include "joinery/slices.h"
 
@@ -29,7 +32,10 @@ struct JoineryArgs {
   std::string sheet = "600x400mm";
   std::string spacing = "3mm";
   double radius = 0.05;
-  std::string method = "waffle";
+  std::string depth;  // default: half the sampling radius, at least 4 thicknesses
+  double delta_deg = 10.0;
+  std::uint64_t seed = 1;
+  std::string method = "field";
   std::string repair = "auto";
 };
 
@@ -88,6 +94,8 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
 
   // Slices and joints.
   Structure structure;
+  std::vector<int> order;  // assembly order of slice ids
+  Json method_stats;
   double diagonal = 0.0;
   {
     auto stage = report.stage("slices", &progress);
@@ -97,29 +105,67 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       hi = hi.cwiseMax(p);
     }
     diagonal = (hi - lo).norm();
-    WaffleOptions w;
-    w.thickness_mm = thickness;
-    w.spacing_mm = args.radius * diagonal;
-    w.min_joint_mm = 2.0 * thickness;
-    if (w.spacing_mm < thickness * 2)
-      throw InputError("--radius: slices " + std::to_string(w.spacing_mm) + " mm apart are closer than twice the " +
-                       "sheet thickness");
-    if ((hi - lo).x() / w.spacing_mm + (hi - lo).y() / w.spacing_mm > 400)
+    const double r = args.radius * diagonal;
+    if (r < thickness * 2)
+      throw InputError("--radius: slices " + std::to_string(r) + " mm apart are closer than twice the sheet thickness");
+    if ((hi - lo).x() / r + (hi - lo).y() / r > 400)
       throw InputError("--radius: " + std::to_string(args.radius) + " would make more than 400 slices");
-    structure = waffle_structure(mesh, w);
-    report.parameters()["slice_spacing_mm"] = w.spacing_mm;
+    report.parameters()["radius_mm"] = r;
+    if (args.method == "waffle") {
+      WaffleOptions w;
+      w.thickness_mm = thickness;
+      w.spacing_mm = r;
+      w.min_joint_mm = 2.0 * thickness;
+      structure = waffle_structure(mesh, w);
+      // The x slices stand first (slits open upwards), then the y slices are lowered onto them
+      // (waffle_structure puts the x slices first).
+      for (const Slice& sl : structure.slices) order.push_back(sl.id);
+    } else {
+      const double depth = args.depth.empty() ? std::max(0.5 * r, 4.0 * thickness) : length_option(args.depth, "--depth");
+      if (!(depth > thickness)) throw InputError("--depth: must be larger than --thickness");
+      report.parameters()["depth_mm"] = depth;
+      const Topology topology = build_topology(mesh);
+      progress.update(0.05, "cross-field");
+      const CrossField field = compute_cross_field(mesh, topology);
+      progress.update(0.2, "geodesics");
+      const HeatGeodesicSolver geodesic(mesh);
+      SamplingOptions so;
+      so.radius_mm = r;
+      so.delta_rad = args.delta_deg * 3.14159265358979323846 / 180.0;
+      so.trace.max_plane_distance_mm = 0.01 * diagonal;
+      so.face_stride = std::max(1, mesh.num_faces() / 3000);
+      progress.update(0.3, "sampling");
+      const Sampling sampling = sample_traces(mesh, topology, field.directions, geodesic, so);
+      progress.update(0.8, "slice graph");
+      FieldStructureOptions fo;
+      fo.depth_mm = depth;
+      fo.thickness_mm = thickness;
+      fo.min_joint_mm = 2.0 * thickness;
+      fo.graph.sinks.seed = args.seed;
+      double mean_edge = 0.0;
+      for (const auto& e : topology.edges) mean_edge += (mesh.positions[e[0]] - mesh.positions[e[1]]).norm();
+      mean_edge /= std::max<size_t>(1, topology.edges.size());
+      FieldStructure fs = build_field_structure(mesh, topology, sampling, fo, 2.0 * mean_edge);
+      if (fs.order.empty()) throw InfeasibleError(args.mesh + ": the slice graph has a cycle: no assembly order exists");
+      structure = std::move(fs.structure);
+      order = fs.order;
+      method_stats = {{"candidates", sampling.candidates},
+                      {"perfect_fits_before", fs.perfect_fits_before},
+                      {"perfect_fits_after", fs.perfect_fits_after},
+                      {"divergence_over_45_before", fs.over_45_before},
+                      {"divergence_over_45_after", fs.over_45_after},
+                      {"improper_intersections_removed", fs.improper_removed},
+                      {"double_intersections_removed", fs.double_removed},
+                      {"improper_intersections_left", fs.improper_left},
+                      {"double_intersections_left", fs.double_left}};
+      // Drop slices the splits emptied.
+    }
   }
   const int n_slices = static_cast<int>(structure.slices.size());
   if (n_slices == 0) throw InfeasibleError(args.mesh + ": no slice plane meets the solid");
-
-  // Assembly order: the x slices stand first (slits open upwards), then the y slices are lowered
-  // onto them (slits open downwards). Step = index + 1; every joint's mates are known.
-  std::vector<std::vector<int>> mates(n_slices);
-  for (const Joint& j : structure.joints) {
-    mates[j.a].push_back(j.b);
-    mates[j.b].push_back(j.a);
-  }
-  // Connectivity of the slice graph.
+  std::vector<int> step_of(n_slices, 0);
+  for (size_t k = 0; k < order.size(); ++k) step_of[order[k]] = static_cast<int>(k) + 1;
+  // Connectivity of the slices with material (joints join them).
   std::vector<int> comp(n_slices);
   std::iota(comp.begin(), comp.end(), 0);
   const auto find = [&comp](int x) {
@@ -128,7 +174,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   };
   for (const Joint& j : structure.joints) comp[find(j.a)] = find(j.b);
   int components = 0;
-  for (int i = 0; i < n_slices; ++i) components += find(i) == i;
+  for (int i = 0; i < n_slices; ++i) components += find(i) == i && !structure.slices[i].region.empty();
 
   // Parts: each piece of each slit slice, labelled with its step number; each slit with its mate's.
   std::vector<Part> parts;
@@ -143,7 +189,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       for (size_t k = 0; k < pieces.size(); ++k) {
         Part part;
         part.id = static_cast<int>(parts.size());
-        part.name = std::to_string(s + 1) + (pieces.size() > 1 ? "." + std::to_string(k + 1) : "");
+        part.name = std::to_string(step_of[s]) + (pieces.size() > 1 ? "." + std::to_string(k + 1) : "");
         part.cut = pieces[k];
         if (!add_label(part, part.name)) ++unlabelled;
         // Mate numbers beside the closed end of each slit of this slice that lies in this piece.
@@ -154,7 +200,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
           const double sign = j.a == s ? 1.0 : -1.0;
           const Vec2 dir = sign * Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
           const Vec2 side(-dir.y(), dir.x());
-          const std::string text = std::to_string((j.a == s ? j.b : j.a) + 1);
+          const std::string text = std::to_string(step_of[j.a == s ? j.b : j.a]);
           const double h = std::min(4.0, 0.3 * j.length());
           const Vec2 extent = text_extent(text, h);
           bool placed = false;
@@ -203,26 +249,39 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   {
     auto stage = report.stage("write", &progress);
     Json steps = Json::array();
-    for (int s = 0; s < n_slices; ++s) {
+    for (int s : order) {
       const Slice& slice = structure.slices[s];
-      const bool first_family = std::abs(slice.plane.normal().x()) > 0.5;
       Json pieces = Json::array(), sheets = Json::array();
       for (size_t p = 0; p < parts.size(); ++p)
         if (part_slice[p] == s) {
           pieces.push_back(parts[p].name);
           sheets.push_back(packing.placements[p].sheet + 1);
         }
-      Json mate_steps = Json::array();
-      for (int m : mates[s]) mate_steps.push_back(m + 1);
-      steps.push_back({{"step", s + 1},
+      Json mate_steps = Json::array(), onto = Json::array();
+      Vec3 insertion = Vec3::Zero();
+      for (const Joint& j : structure.joints) {
+        if (j.a == s) {
+          onto.push_back(step_of[j.b]);
+          if (insertion.isZero()) insertion = j.direction;
+        }
+        if (j.a == s || j.b == s) mate_steps.push_back(step_of[j.a == s ? j.b : j.a]);
+      }
+      std::string how;
+      if (args.method == "waffle")
+        how = std::abs(slice.plane.normal().x()) > 0.5 ? "stand upright in place (slits open upwards)"
+                                                        : "lower from above onto the standing slices (slits open downwards)";
+      else
+        how = onto.empty() ? "place (a sink: the others plug onto it)"
+                           : "plug onto the listed steps, moving along insertion_direction (into the volume)";
+      steps.push_back({{"step", step_of[s]},
                        {"slice", s + 1},
                        {"parts", pieces},
                        {"sheets", sheets},
                        {"plane_origin_mm", vec_json(slice.plane.origin)},
                        {"plane_normal", vec_json(slice.plane.normal())},
-                       {"insertion", first_family ? "stand upright in place (slits open upwards)"
-                                                  : "lower from above onto the standing slices (slits open downwards)"},
-                       {"insertion_direction", first_family ? vec_json(Vec3::Zero()) : vec_json(-Vec3::UnitZ())},
+                       {"insertion", how},
+                       {"insertion_direction", vec_json(insertion)},
+                       {"plugs_onto", onto},
                        {"mates", mate_steps}});
     }
     Json assembly = {{"method", args.method}, {"steps", steps}};
@@ -261,13 +320,14 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   stats["joints"] = structure.joints.size();
   stats["connected"] = components == 1;
   stats["components"] = components;
-  stats["acyclic"] = true;  // x slices stand, y slices are lowered onto them: no slice waits on a later one
-  stats["min_slit_margin_mm"] = 0.0;  // waffle slits meet at 90°: width = λ = τ exactly (eq. 3.1)
+  stats["acyclic"] = true;  // an order exists (checked above for the field method)
+  stats["min_slit_margin_mm"] = 0.0;  // slits are cut at exactly λ of eq. 3.1
   stats["sheets"] = packing.sheets;
   stats["sheet_usage"] = packing.usage;
   stats["cut_length_m"] = cut_length / 1000.0;
   stats["unlabelled_parts"] = unlabelled;
   stats["unlabelled_slits"] = unlabelled_slits;
+  for (const auto& [k, v] : method_stats.items()) stats[k] = v;
   report.results()["stats"] = stats;
   report.write(dir.file("report.json"));
   dir.commit();
@@ -294,8 +354,12 @@ void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& act
   cmd->add_option("--spacing", args->spacing, "Least distance between parts on a sheet")->capture_default_str();
   cmd->add_option("--radius", args->radius, "Slice spacing as a fraction of the bounding-box diagonal")
       ->capture_default_str();
-  cmd->add_option("--method", args->method, "waffle: axis-aligned slices (thesis Fig. 3.2a)")
-      ->check(CLI::IsMember({"waffle"}))
+  cmd->add_option("--depth", args->depth, "Ribbon depth into the volume (field method; default max(r/2, 4τ))");
+  cmd->add_option("--delta", args->delta_deg, "Perfect-fit tolerance δ in degrees")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed of the sink-set search")->capture_default_str();
+  cmd->add_option("--method", args->method,
+                  "field: ribbons along the cross-field (thesis §3.4-3.6); waffle: axis-aligned slices (Fig. 3.2a)")
+      ->check(CLI::IsMember({"field", "waffle"}))
       ->capture_default_str();
   cmd->add_option("--repair", args->repair, "auto: repair broken input; off: refuse it")->capture_default_str();
   cmd->callback([args, &global, &action] { action = [args, &global] { return run_joinery(*args, global); }; });

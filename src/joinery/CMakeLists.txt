@@ -7,6 +7,7 @@ add_library(fabkit_joinery STATIC
   traces.cpp
   sampling.cpp
   slice_graph.cpp
+  field_structure.cpp
 )
 target_include_directories(fabkit_joinery PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_joinery PUBLIC fabkit_core_geometry fabkit_core_base fabkit_options)

@@ -191,7 +191,14 @@ Structure waffle_structure(const Mesh& mesh, const WaffleOptions& options) {
   for (const Slice& a : s.slices)
     for (const Slice& b : s.slices) {
       if (std::abs(a.plane.normal().x()) < 0.5 || std::abs(b.plane.normal().y()) < 0.5) continue;
-      for (const Joint& j : slice_joints(a, b, options.min_joint_mm)) s.joints.push_back(j);
+      for (Joint j : slice_joints(a, b, options.min_joint_mm)) {
+        // The y slice (b) is lowered onto the x slice (a): in the shared convention the plugged
+        // slice is `a` and moves along +direction, so swap and point the direction down.
+        std::swap(j.a, j.b);
+        std::swap(j.start, j.end);
+        j.direction = -j.direction;
+        s.joints.push_back(j);
+      }
     }
   return s;
 }

@@ -5,7 +5,8 @@
 // Two slices meet along the line where their planes cross; a joint is an interval of that line
 // inside both cross-sections. Each joint becomes complementary slits (§3.3, Fig. 3.6): slice `a`
 // is slit from the joint's middle towards +direction out through its boundary, slice `b` from the
-// middle towards −direction, so `b` slides onto `a` along −direction.
+// middle towards −direction: `a` is the slice plugged onto `b`, moving along +direction (its slit
+// leads, b's slit opens towards it).
 #pragma once
 
 #include <vector>
@@ -83,7 +84,8 @@ struct WaffleOptions {
 
 //! The axis-aligned baseline (thesis Fig. 3.2a): slices x = const (ids first) and y = const,
 //! centred on the bounding box, spacing apart; every x–y crossing inside both sections is a
-//! joint with direction +z, the x slice slit from the top, the y slice from the bottom.
+//! joint: the y slice (a) is lowered onto the x slice (b), direction −z, so the y slice is slit
+//! from the bottom and the x slice from the top.
 struct Structure {
   std::vector<Slice> slices;
   std::vector<Joint> joints;

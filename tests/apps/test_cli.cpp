@@ -446,11 +446,41 @@ TEST(Cli, JoineryWaffleOnHandWritesSheetsAssemblyAndPreview) {
   }
   const auto assembly = nlohmann::json::parse(slurp(out + "/assembly.json"));
   EXPECT_EQ(static_cast<int>(assembly["steps"].size()), stats["slices"].get<int>());
-  // Every joint appears as a mate on both of its slices.
+  // Every joint appears as a mate on both of its slices; slices plug only onto earlier steps.
   int mates = 0;
-  for (const auto& step : assembly["steps"]) mates += static_cast<int>(step["mates"].size());
+  for (const auto& step : assembly["steps"]) {
+    mates += static_cast<int>(step["mates"].size());
+    for (const auto& onto : step["plugs_onto"]) EXPECT_LT(onto.get<int>(), step["step"].get<int>());
+  }
   EXPECT_EQ(mates, 2 * stats["joints"].get<int>());
   EXPECT_TRUE(fs::exists(out + "/structure.glb"));
+}
+
+TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
+  const std::string out = testing::temp_dir() + "/hand";
+  const RunResult r = run("joinery " + testing::model_path("hand") + " -q -o " + out);  // --method field
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(out + "/report.json"));
+  const auto& stats = report["results"]["stats"];
+  EXPECT_EQ(stats["method"], "field");
+  EXPECT_TRUE(stats["connected"].get<bool>());
+  EXPECT_EQ(stats["double_intersections_left"].get<int>(), 0);
+  EXPECT_EQ(stats["improper_intersections_left"].get<int>(), 0);
+  EXPECT_GE(stats["slices"].get<int>(), 10);
+  EXPECT_GE(stats["perfect_fits_after"].get<int>(), stats["perfect_fits_before"].get<int>());
+  // The assembly order is valid: every slice plugs only onto slices placed before it, and each
+  // step lists the parts that exist on the sheets.
+  const auto assembly = nlohmann::json::parse(slurp(out + "/assembly.json"));
+  int previous = 0;
+  for (const auto& step : assembly["steps"]) {
+    const int k = step["step"].get<int>();
+    EXPECT_EQ(k, previous + 1);
+    previous = k;
+    for (const auto& onto : step["plugs_onto"]) EXPECT_LT(onto.get<int>(), k);
+  }
+  EXPECT_EQ(previous, stats["slices"].get<int>());
+  EXPECT_TRUE(fs::exists(out + "/sheets/sheet-01.svg"));
+  EXPECT_TRUE(fs::exists(out + "/sheets/sheet-01.dxf"));
 }
 
 TEST(Cli, JoineryBadInputsExitWithCode2AndNoOutput) {
@@ -473,7 +503,8 @@ TEST(Cli, JoineryBadInputsExitWithCode2AndNoOutput) {
   rejected(hand + " --radius 0.0005", "--radius");
   rejected(hand + " --kerf 4mm", "--kerf");
   rejected(hand + " --sheet 600by400", "--sheet");
-  rejected(hand + " --method field", "--method");
+  rejected(hand + " --method voronoi", "--method");
+  rejected(hand + " --depth 2mm", "--depth");
   rejected(testing::model_path("lion") + " --repair off", "--repair auto");
 }
 

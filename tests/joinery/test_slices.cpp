@@ -46,14 +46,14 @@ TEST(Slices, WaffleOfACubeHasFullHeightJointsAndHalfDepthSlits) {
   for (const Slice& slice : s.slices) EXPECT_NEAR(signed_area(slice.region), 100.0 * 100.0, 1e-6);
   for (const Joint& j : s.joints) {
     EXPECT_NEAR(j.length(), 100.0, 1e-9);
-    EXPECT_NEAR(j.direction.z(), 1.0, 1e-12);
+    EXPECT_NEAR(j.direction.z(), -1.0, 1e-12);  // the y slice is lowered onto the x slice
     EXPECT_NEAR(j.angle_rad, kPi / 2, 1e-12);
   }
   // Each slice gets 4 slits of width τ and depth 50 (half the joint): 10 000 − 4·3·50.
   const auto cut = slit_regions(s, o.thickness_mm);
   for (const Polygons2& r : cut) EXPECT_NEAR(signed_area(r), 10000.0 - 4 * 3 * 50, 1e-3);
-  // The x slices are slit from the top, the y slices from the bottom: a point just above the
-  // middle of a joint is cut away in its x slice and kept in its y slice.
+  // The x slices (b) are slit from the top, the y slices (a) from the bottom: a point just above
+  // the middle of a joint is cut away in its x slice and kept in its y slice.
   const Joint& j = s.joints[0];
   const Vec3 above = j.middle() + Vec3(0, 0, 10);
   const Slice& a = s.slices[j.a];
@@ -63,8 +63,9 @@ TEST(Slices, WaffleOfACubeHasFullHeightJointsAndHalfDepthSlits) {
       if (iv[0] < 0 && iv[1] > 0) return true;
     return false;
   };
-  EXPECT_FALSE(inside(cut[j.a], a.plane.to_2d(above)));
-  EXPECT_TRUE(inside(cut[j.b], b.plane.to_2d(above)));
+  EXPECT_GT(std::abs(b.plane.normal().x()), 0.5);
+  EXPECT_FALSE(inside(cut[j.b], b.plane.to_2d(above)));
+  EXPECT_TRUE(inside(cut[j.a], a.plane.to_2d(above)));
 }
 
 TEST(Slices, SphereJointsAreItsChords) {

@@ -1,0 +1,138 @@
+#include "joinery/field_structure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/error.h"
+
+namespace fabkit::joinery {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Carves out of `slice` every point closer than λ to the segment (thesis §3.5.3, Split(s, ℓ)).
+void split(Slice& slice, const Vec3& a, const Vec3& b, double lambda) {
+  const Polygon2 seg = {slice.plane.to_2d(a), slice.plane.to_2d(b)};
+  slice.region = polygon_difference(slice.region, offset_polyline(seg, false, lambda));
+}
+
+// Perfect fits: Λ = 0 (all insertion directions parallel, thesis Table 3.1); and Λ > 45°.
+void count_fits(const std::vector<double>& divergence, int& fits, int& over45) {
+  fits = over45 = 0;
+  for (double d : divergence) {
+    fits += d <= 1e-9;
+    over45 += d > kPi / 4;
+  }
+}
+
+}  // namespace
+
+FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology, const Sampling& sampling,
+                                     const FieldStructureOptions& options, double surface_tol_mm) {
+  if (!(options.depth_mm > 0) || !(options.thickness_mm > 0))
+    throw InputError("joinery: ribbon depth and thickness must be positive");
+  FieldStructure out;
+  const int n = static_cast<int>(sampling.traces.size());
+  auto& slices = out.structure.slices;
+  slices.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Trace& t = sampling.traces[i];
+    Slice& s = slices[i];
+    s.id = i;
+    s.plane = t.plane;
+    const Polygons2 section = cross_section(mesh, topology, s.plane);
+    Polygon2 curve;
+    for (const Vec3& p : t.curve.points) curve.push_back(s.plane.to_2d(p));
+    s.region = ribbon_region(section, curve, t.closed, options.depth_mm);
+  }
+  // Where each pair of traces crosses on the surface.
+  std::map<std::pair<int, int>, std::vector<Vec3>> crossings;
+  for (const TraceIntersection& c : sampling.intersections)
+    crossings[{std::min(c.a, c.b), std::max(c.a, c.b)}].push_back(c.point);
+
+  struct Candidate {
+    int i, j;
+    Vec3 outer, inner;
+    double angle;
+  };
+  std::vector<Candidate> proper;
+  std::vector<int> joints_of(n, 0);
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const auto it = crossings.find({i, j});
+      for (const Joint& jt : slice_joints(slices[i], slices[j], options.min_joint_mm)) {
+        // The end on the surface is a crossing of the two traces.
+        double d_start = 1e300, d_end = 1e300;
+        if (it != crossings.end())
+          for (const Vec3& c : it->second) {
+            d_start = std::min(d_start, (c - jt.start).norm());
+            d_end = std::min(d_end, (c - jt.end).norm());
+          }
+        const double lambda = slit_width(jt.angle_rad, options.thickness_mm);
+        if (std::min(d_start, d_end) > surface_tol_mm) {
+          // Improper (§3.5.4): the ribbons meet only inside the volume. Split both.
+          split(slices[i], jt.start, jt.end, lambda);
+          split(slices[j], jt.start, jt.end, lambda);
+          ++out.improper_removed;
+          continue;
+        }
+        const bool start_outer = d_start <= d_end;
+        proper.push_back({i, j, start_outer ? jt.start : jt.end, start_outer ? jt.end : jt.start, jt.angle_rad});
+        ++joints_of[i];
+        ++joints_of[j];
+      }
+    }
+  // Double intersections (§3.5.5): keep the longest segment of a pair; split the others away on
+  // the slice with more intersections.
+  std::map<std::pair<int, int>, std::vector<int>> by_pair;
+  for (int k = 0; k < static_cast<int>(proper.size()); ++k) by_pair[{proper[k].i, proper[k].j}].push_back(k);
+  std::vector<char> keep(proper.size(), 1);
+  for (auto& [pair, list] : by_pair) {
+    if (list.size() < 2) continue;
+    std::sort(list.begin(), list.end(), [&](int x, int y) {
+      return (proper[x].inner - proper[x].outer).norm() > (proper[y].inner - proper[y].outer).norm();
+    });
+    for (size_t k = 1; k < list.size(); ++k) {
+      const Candidate& c = proper[list[k]];
+      const int victim = joints_of[c.i] >= joints_of[c.j] ? c.i : c.j;
+      split(slices[victim], c.outer, c.inner, slit_width(c.angle, options.thickness_mm));
+      keep[list[k]] = 0;
+      ++out.double_removed;
+    }
+  }
+  // The slice graph over the kept segments (direction: from the surface inwards).
+  std::vector<GraphEdge> edges;
+  std::vector<int> edge_candidate;
+  for (int k = 0; k < static_cast<int>(proper.size()); ++k) {
+    if (!keep[k]) continue;
+    const Vec3 d = proper[k].inner - proper[k].outer;
+    if (d.norm() < 1e-9) continue;
+    edges.push_back({proper[k].i, proper[k].j, d.normalized()});
+    edge_candidate.push_back(k);
+  }
+  GraphOptions initial = options.graph;
+  initial.max_flips = 0;
+  const SliceGraph before = build_slice_graph(n, edges, initial);
+  out.graph = build_slice_graph(n, edges, options.graph);
+  count_fits(before.node_divergence(), out.perfect_fits_before, out.over_45_before);
+  count_fits(out.graph.node_divergence(), out.perfect_fits_after, out.over_45_after);
+  out.order = out.graph.topological_order();
+  // Joints for the slits: a (the tail) plugs onto b, moving inwards: a is slit at its inner side.
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const Candidate& c = proper[edge_candidate[e]];
+    Joint j;
+    const bool forward = out.graph.forward[e];
+    j.a = forward ? edges[e].a : edges[e].b;
+    j.b = forward ? edges[e].b : edges[e].a;
+    j.start = c.outer;
+    j.end = c.inner;
+    j.direction = edges[e].direction;
+    j.angle_rad = c.angle;
+    out.structure.joints.push_back(j);
+  }
+  return out;
+}
+
+}  // namespace fabkit::joinery
