@@ -157,7 +157,8 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
                       {"improper_intersections_removed", fs.improper_removed},
                       {"double_intersections_removed", fs.double_removed},
                       {"improper_intersections_left", fs.improper_left},
-                      {"double_intersections_left", fs.double_left}};
+                      {"double_intersections_left", fs.double_left},
+                      {"slices_dropped", fs.dropped_slices}};
       // Drop slices the splits emptied.
     }
   }
@@ -315,7 +316,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
 
   Json stats;
   stats["method"] = args.method;
-  stats["slices"] = n_slices;
+  stats["slices"] = order.size();
   stats["pieces"] = parts.size();
   stats["joints"] = structure.joints.size();
   stats["connected"] = components == 1;
@@ -331,7 +332,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   report.results()["stats"] = stats;
   report.write(dir.file("report.json"));
   dir.commit();
-  progress.message(std::to_string(n_slices) + " slices, " + std::to_string(parts.size()) + " parts, " +
+  progress.message(std::to_string(order.size()) + " slices, " + std::to_string(parts.size()) + " parts, " +
                    std::to_string(structure.joints.size()) + " joints on " + std::to_string(packing.sheets) +
                    " sheet(s)" + (components == 1 ? "" : " — WARNING: " + std::to_string(components) +
                                                            " separate groups of slices") +

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 
 #include "core/error.h"
+#include "core/spatial.h"
 
 namespace fabkit::joinery {
 
@@ -19,11 +21,13 @@ void split(Slice& slice, const Vec3& a, const Vec3& b, double lambda) {
 }
 
 // Perfect fits: Λ = 0 (all insertion directions parallel, thesis Table 3.1); and Λ > 45°.
-void count_fits(const std::vector<double>& divergence, int& fits, int& over45) {
+// Over the slices that are kept (non-empty).
+void count_fits(const std::vector<double>& divergence, const std::vector<Slice>& slices, int& fits, int& over45) {
   fits = over45 = 0;
-  for (double d : divergence) {
-    fits += d <= 1e-9;
-    over45 += d > kPi / 4;
+  for (size_t i = 0; i < divergence.size(); ++i) {
+    if (slices[i].region.empty()) continue;
+    fits += divergence[i] <= 1e-9;
+    over45 += divergence[i] > kPi / 4;
   }
 }
 
@@ -47,10 +51,7 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
     for (const Vec3& p : t.curve.points) curve.push_back(s.plane.to_2d(p));
     s.region = ribbon_region(section, curve, t.closed, options.depth_mm);
   }
-  // Where each pair of traces crosses on the surface.
-  std::map<std::pair<int, int>, std::vector<Vec3>> crossings;
-  for (const TraceIntersection& c : sampling.intersections)
-    crossings[{std::min(c.a, c.b), std::max(c.a, c.b)}].push_back(c.point);
+  const SpatialIndex index(mesh);
 
   struct Candidate {
     int i, j;
@@ -61,15 +62,10 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
   std::vector<int> joints_of(n, 0);
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) {
-      const auto it = crossings.find({i, j});
       for (const Joint& jt : slice_joints(slices[i], slices[j], options.min_joint_mm)) {
-        // The end on the surface is a crossing of the two traces.
-        double d_start = 1e300, d_end = 1e300;
-        if (it != crossings.end())
-          for (const Vec3& c : it->second) {
-            d_start = std::min(d_start, (c - jt.start).norm());
-            d_end = std::min(d_end, (c - jt.end).norm());
-          }
+        // Proper segments have an end on the surface (where the two traces cross).
+        const double d_start = index.closest_point(jt.start).distance;
+        const double d_end = index.closest_point(jt.end).distance;
         const double lambda = slit_width(jt.angle_rad, options.thickness_mm);
         if (std::min(d_start, d_end) > surface_tol_mm) {
           // Improper (§3.5.4): the ribbons meet only inside the volume. Split both.
@@ -102,6 +98,27 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
       ++out.double_removed;
     }
   }
+  // Keep the largest connected group of slices; the others could not be assembled onto it.
+  {
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto find = [&parent](int x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (size_t k = 0; k < proper.size(); ++k)
+      if (keep[k]) parent[find(proper[k].i)] = find(proper[k].j);
+    std::vector<double> size(n, 0.0);
+    for (int i = 0; i < n; ++i) size[find(i)] += std::abs(signed_area(slices[i].region));
+    const int main = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+    for (int i = 0; i < n; ++i)
+      if (find(i) != main && !slices[i].region.empty()) {
+        slices[i].region.clear();
+        ++out.dropped_slices;
+      }
+    for (size_t k = 0; k < proper.size(); ++k)
+      if (find(proper[k].i) != main) keep[k] = 0;
+  }
   // The slice graph over the kept segments (direction: from the surface inwards).
   std::vector<GraphEdge> edges;
   std::vector<int> edge_candidate;
@@ -116,9 +133,11 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
   initial.max_flips = 0;
   const SliceGraph before = build_slice_graph(n, edges, initial);
   out.graph = build_slice_graph(n, edges, options.graph);
-  count_fits(before.node_divergence(), out.perfect_fits_before, out.over_45_before);
-  count_fits(out.graph.node_divergence(), out.perfect_fits_after, out.over_45_after);
-  out.order = out.graph.topological_order();
+  count_fits(before.node_divergence(), slices, out.perfect_fits_before, out.over_45_before);
+  count_fits(out.graph.node_divergence(), slices, out.perfect_fits_after, out.over_45_after);
+  for (int v : out.graph.topological_order())
+    if (!slices[v].region.empty()) out.order.push_back(v);
+  if (!out.graph.acyclic()) out.order.clear();
   // Joints for the slits: a (the tail) plugs onto b, moving inwards: a is slit at its inner side.
   for (size_t e = 0; e < edges.size(); ++e) {
     const Candidate& c = proper[edge_candidate[e]];

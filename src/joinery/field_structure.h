@@ -23,11 +23,13 @@ struct FieldStructure {
   //! that joint.a plugs onto joint.b, moving along joint.direction (from the surface inwards).
   Structure structure;
   SliceGraph graph;         //!< nodes = slices, edges parallel to structure.joints
-  std::vector<int> order;   //!< assembly order (slice ids); empty if the graph has a cycle
+  std::vector<int> order;   //!< assembly order of the kept slice ids; empty if the graph has a cycle
   int improper_removed = 0; //!< segments not touching the surface, split away (§3.5.4)
   int double_removed = 0;   //!< extra segments between the same two slices, split away (§3.5.5)
   int double_left = 0;
   int improper_left = 0;
+  //! Slices not connected to the largest group after the splits: emptied and left out of `order`.
+  int dropped_slices = 0;
   int perfect_fits_before = 0, perfect_fits_after = 0;  //!< slices with Λ = 0 before/after the flips
   int over_45_before = 0, over_45_after = 0;            //!< slices with Λ > 45°
 };
@@ -35,8 +37,7 @@ struct FieldStructure {
 //! Builds ribbons of depth_mm along every sampled trace, finds their intersection segments, splits
 //! away improper ones (no end on the surface) on both slices and, for a pair meeting more than
 //! once, all but the longest segment on the slice with more intersections, then orients the slice
-//! graph. `surface_tol_mm` decides whether a segment end lies on the surface (a crossing of the
-//! two traces within that distance).
+//! graph. A segment end lies on the surface if it is within `surface_tol_mm` of the mesh.
 FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology, const Sampling& sampling,
                                      const FieldStructureOptions& options, double surface_tol_mm);
 
