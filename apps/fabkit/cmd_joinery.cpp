@@ -180,7 +180,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   // Parts: each piece of each slit slice, labelled with its step number; each slit with its mate's.
   std::vector<Part> parts;
   std::vector<int> part_slice;
-  int unlabelled = 0, unlabelled_slits = 0;
+  int unlabelled = 0, labelled_slits = 0;
   double cut_length = 0.0;
   {
     auto stage = report.stage("parts", &progress);
@@ -194,31 +194,44 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
         part.cut = pieces[k];
         if (!add_label(part, part.name)) ++unlabelled;
         // Mate numbers beside the closed end of each slit of this slice that lies in this piece.
-        for (const Joint& j : structure.joints) {
+        for (size_t ji = 0; ji < structure.joints.size(); ++ji) {
+          const Joint& j = structure.joints[ji];
           if (j.a != s && j.b != s) continue;
           const Slice& slice = structure.slices[s];
           const Vec2 m = slice.plane.to_2d(j.middle());
           const double sign = j.a == s ? 1.0 : -1.0;
           const Vec2 dir = sign * Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
           const Vec2 side(-dir.y(), dir.x());
-          const std::string text = std::to_string(step_of[j.a == s ? j.b : j.a]);
-          const double h = std::min(4.0, 0.3 * j.length());
-          const Vec2 extent = text_extent(text, h);
-          bool placed = false;
-          // Text along the slit, starting at its closed end, up = away from the slit.
-          const double w = 0.5 * slit_width(j.angle_rad, thickness) + 1.0;
-          for (double offset : {w, -w - extent.y()}) {
-            const Vec2 origin = m + offset * side;
-            Polygons2 box = {{origin, origin + extent.x() * dir, origin + extent.x() * dir + extent.y() * side,
-                              origin + extent.y() * side}};
-            if (signed_area(box) < 0) std::reverse(box[0].begin(), box[0].end());
-            if (std::abs(signed_area(polygon_difference(box, part.cut))) > 1e-6) continue;
-            for (auto& stroke : stroke_text(text, h, origin, std::atan2(dir.y(), dir.x())))
-              part.engrave.push_back(std::move(stroke));
-            placed = true;
-            break;
+          // Only the piece that holds this slit: the material just behind its closed end.
+          {
+            const Vec2 behind = m - 1.0 * dir;
+            bool inside = false;
+            for (const auto& iv : line_intervals(part.cut, behind, Vec2(1, 0)))
+              inside = inside || (iv[0] < 0 && iv[1] > 0);
+            if (!inside) continue;
           }
-          if (!placed) ++unlabelled_slits;
+          const std::string text = std::to_string(step_of[j.a == s ? j.b : j.a]);
+          bool placed = false;
+          // Text along the slit (up = away from it) beside its closed end on either side, or on
+          // its axis behind the closed end; smaller if it does not fit.
+          const double w = 0.5 * slit_width(j.angle_rad, thickness) + 1.0;
+          for (double h = std::min(4.0, 0.3 * j.length()); h >= 1.5 && !placed; h *= 0.75) {
+            const Vec2 extent = text_extent(text, h);
+            const Vec2 candidates[] = {m + w * side, m - (w + extent.y()) * side,
+                                       m - extent.x() * dir + w * side, m - extent.x() * dir - (w + extent.y()) * side,
+                                       m - (extent.x() + 1.0) * dir - 0.5 * extent.y() * side};
+            for (const Vec2& origin : candidates) {
+              Polygons2 box = {{origin, origin + extent.x() * dir, origin + extent.x() * dir + extent.y() * side,
+                                origin + extent.y() * side}};
+              if (signed_area(box) < 0) std::reverse(box[0].begin(), box[0].end());
+              if (std::abs(signed_area(polygon_difference(box, part.cut))) > 1e-6) continue;
+              for (auto& stroke : stroke_text(text, h, origin, std::atan2(dir.y(), dir.x())))
+                part.engrave.push_back(std::move(stroke));
+              placed = true;
+              break;
+            }
+          }
+          if (placed) ++labelled_slits;
         }
         for (const Polygon2& ring : part.cut)
           for (size_t i = 0; i < ring.size(); ++i) cut_length += (ring[(i + 1) % ring.size()] - ring[i]).norm();
@@ -327,7 +340,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   stats["sheet_usage"] = packing.usage;
   stats["cut_length_m"] = cut_length / 1000.0;
   stats["unlabelled_parts"] = unlabelled;
-  stats["unlabelled_slits"] = unlabelled_slits;
+  stats["unlabelled_slits"] = static_cast<int>(2 * structure.joints.size()) - labelled_slits;
   for (const auto& [k, v] : method_stats.items()) stats[k] = v;
   report.results()["stats"] = stats;
   report.write(dir.file("report.json"));

@@ -434,6 +434,7 @@ TEST(Cli, JoineryWaffleOnHandWritesSheetsAssemblyAndPreview) {
   EXPECT_TRUE(stats["acyclic"].get<bool>());
   EXPECT_GE(stats["slices"].get<int>(), 10);
   EXPECT_GE(stats["joints"].get<int>(), stats["slices"].get<int>() - 1);  // a connected slice graph
+  EXPECT_EQ(stats["unlabelled_slits"].get<int>(), 0);
   const int sheets = stats["sheets"].get<int>();
   ASSERT_GE(sheets, 1);
   for (int k = 1; k <= sheets; ++k) {
@@ -468,6 +469,7 @@ TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
   EXPECT_EQ(stats["improper_intersections_left"].get<int>(), 0);
   EXPECT_GE(stats["slices"].get<int>(), 10);
   EXPECT_GE(stats["perfect_fits_after"].get<int>(), stats["perfect_fits_before"].get<int>());
+  EXPECT_EQ(stats["unlabelled_slits"].get<int>(), 0);  // every slit carries its mate's step
   // The assembly order is valid: every slice plugs only onto slices placed before it, and each
   // step lists the parts that exist on the sheets.
   const auto assembly = nlohmann::json::parse(slurp(out + "/assembly.json"));
