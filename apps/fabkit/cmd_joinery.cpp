@@ -180,7 +180,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   // Parts: each piece of each slit slice, labelled with its step number; each slit with its mate's.
   std::vector<Part> parts;
   std::vector<int> part_slice;
-  int unlabelled = 0, labelled_slits = 0;
+  int unlabelled = 0, labelled_slits = 0, floating_pieces = 0;
   double cut_length = 0.0;
   {
     auto stage = report.stage("parts", &progress);
@@ -193,6 +193,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
         part.name = std::to_string(step_of[s]) + (pieces.size() > 1 ? "." + std::to_string(k + 1) : "");
         part.cut = pieces[k];
         if (!add_label(part, part.name)) ++unlabelled;
+        bool has_joint = false;
         // Mate numbers beside the closed end of each slit of this slice that lies in this piece.
         for (size_t ji = 0; ji < structure.joints.size(); ++ji) {
           const Joint& j = structure.joints[ji];
@@ -209,6 +210,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
             for (const auto& iv : line_intervals(part.cut, behind, Vec2(1, 0)))
               inside = inside || (iv[0] < 0 && iv[1] > 0);
             if (!inside) continue;
+            has_joint = true;
           }
           const std::string text = std::to_string(step_of[j.a == s ? j.b : j.a]);
           bool placed = false;
@@ -233,6 +235,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
           }
           if (placed) ++labelled_slits;
         }
+        if (!has_joint) ++floating_pieces;
         for (const Polygon2& ring : part.cut)
           for (size_t i = 0; i < ring.size(); ++i) cut_length += (ring[(i + 1) % ring.size()] - ring[i]).norm();
         part.cut = kerf_compensate(part.cut, kerf);
@@ -272,11 +275,11 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
           sheets.push_back(packing.placements[p].sheet + 1);
         }
       Json mate_steps = Json::array(), onto = Json::array();
-      Vec3 insertion = Vec3::Zero();
+      Vec3 moving = Vec3::Zero();  // along the first joint it plugs through
       for (const Joint& j : structure.joints) {
         if (j.a == s) {
           onto.push_back(step_of[j.b]);
-          if (insertion.isZero()) insertion = j.direction;
+          if (moving.isZero()) moving = j.direction;
         }
         if (j.a == s || j.b == s) mate_steps.push_back(step_of[j.a == s ? j.b : j.a]);
       }
@@ -294,7 +297,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
                        {"plane_origin_mm", vec_json(slice.plane.origin)},
                        {"plane_normal", vec_json(slice.plane.normal())},
                        {"insertion", how},
-                       {"insertion_direction", vec_json(insertion)},
+                       {"insertion_direction", vec_json(moving)},
                        {"plugs_onto", onto},
                        {"mates", mate_steps}});
     }
@@ -336,6 +339,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   stats["components"] = components;
   stats["acyclic"] = true;  // an order exists (checked above for the field method)
   stats["min_slit_margin_mm"] = 0.0;  // slits are cut at exactly λ of eq. 3.1
+  stats["pieces_without_joint"] = floating_pieces;
   stats["sheets"] = packing.sheets;
   stats["sheet_usage"] = packing.usage;
   stats["cut_length_m"] = cut_length / 1000.0;

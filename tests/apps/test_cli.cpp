@@ -435,6 +435,7 @@ TEST(Cli, JoineryWaffleOnHandWritesSheetsAssemblyAndPreview) {
   EXPECT_GE(stats["slices"].get<int>(), 10);
   EXPECT_GE(stats["joints"].get<int>(), stats["slices"].get<int>() - 1);  // a connected slice graph
   EXPECT_EQ(stats["unlabelled_slits"].get<int>(), 0);
+  EXPECT_EQ(stats["pieces_without_joint"].get<int>(), 0);
   const int sheets = stats["sheets"].get<int>();
   ASSERT_GE(sheets, 1);
   for (int k = 1; k <= sheets; ++k) {
