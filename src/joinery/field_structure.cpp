@@ -135,9 +135,53 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
   out.graph = build_slice_graph(n, edges, options.graph);
   count_fits(before.node_divergence(), slices, out.perfect_fits_before, out.over_45_before);
   count_fits(out.graph.node_divergence(), slices, out.perfect_fits_after, out.over_45_after);
-  for (int v : out.graph.topological_order())
-    if (!slices[v].region.empty()) out.order.push_back(v);
-  if (!out.graph.acyclic()) out.order.clear();
+  // Assembly order (after §3.6): among the slices whose every support is already placed, the one
+  // nearest to the previous slice (so the builder works locally), starting with the slice that has
+  // the most intersections.
+  if (out.graph.acyclic()) {
+    std::vector<int> waiting(n, 0), degree(n, 0);
+    std::vector<std::vector<int>> supported(n);  // head → tails that plug onto it
+    for (size_t e = 0; e < edges.size(); ++e) {
+      const int t = out.graph.forward[e] ? edges[e].a : edges[e].b;
+      const int h = out.graph.forward[e] ? edges[e].b : edges[e].a;
+      ++waiting[t];
+      supported[h].push_back(t);
+      ++degree[t];
+      ++degree[h];
+    }
+    std::vector<Vec3> centre(n, Vec3::Zero());
+    for (int i = 0; i < n; ++i) {
+      Vec2 c = Vec2::Zero();
+      int k = 0;
+      for (const Polygon2& ring : slices[i].region)
+        for (const Vec2& q : ring) {
+          c += q;
+          ++k;
+        }
+      centre[i] = slices[i].plane.to_3d(k ? Vec2(c / k) : Vec2::Zero());
+    }
+    std::vector<char> placed(n, 0);
+    int previous = -1;
+    for (int step = 0; step < n; ++step) {
+      int best = -1;
+      double best_key = 1e300;
+      for (int v = 0; v < n; ++v) {
+        if (placed[v] || waiting[v] != 0) continue;
+        const double key = previous < 0 ? -degree[v] : (centre[v] - centre[previous]).norm();
+        if (key < best_key) {
+          best_key = key;
+          best = v;
+        }
+      }
+      if (best < 0) break;
+      placed[best] = 1;
+      for (int t : supported[best]) --waiting[t];
+      if (!slices[best].region.empty()) {
+        out.order.push_back(best);
+        previous = best;
+      }
+    }
+  }
   // Joints for the slits: a (the tail) plugs onto b, moving inwards: a is slit at its inner side.
   for (size_t e = 0; e < edges.size(); ++e) {
     const Candidate& c = proper[edge_candidate[e]];

@@ -23,7 +23,9 @@ struct FieldStructure {
   //! that joint.a plugs onto joint.b, moving along joint.direction (from the surface inwards).
   Structure structure;
   SliceGraph graph;         //!< nodes = slices, edges parallel to structure.joints
-  std::vector<int> order;   //!< assembly order of the kept slice ids; empty if the graph has a cycle
+  //! Assembly order of the kept slice ids: each after all it plugs onto, the next one nearest to
+  //! the previous (§3.6); empty if the graph has a cycle.
+  std::vector<int> order;
   int improper_removed = 0; //!< segments not touching the surface, split away (§3.5.4)
   int double_removed = 0;   //!< extra segments between the same two slices, split away (§3.5.5)
   int double_left = 0;
