@@ -18,10 +18,11 @@ fabkit::texture::TetMesh cross_lattice(int n, int w) {
   return fabkit::texture::voxel_tet_mesh(solid, n, n, n, 5.0);
 }
 
-void homogenize(benchmark::State& state) {
+template <typename Solver>
+void run_homogenization(benchmark::State& state, Solver solve) {
   const auto mesh = cross_lattice(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   fabkit::texture::TetHomogenizationResult r;
-  for (auto _ : state) r = fabkit::texture::homogenize_tets(mesh);
+  for (auto _ : state) r = solve(mesh);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   state.counters["tets"] = r.tets;
@@ -33,20 +34,14 @@ void homogenize(benchmark::State& state) {
   state.counters["peak_MiB"] = usage.ru_maxrss / 1024.0;
 }
 
+void homogenize(benchmark::State& state) {
+  run_homogenization(state, [](const auto& m) { return fabkit::texture::homogenize_tets(m); });
+}
+
 // The same meshes (O_h-symmetric: a centred cross on the symmetric 24-tet split) through the
 // octant solver (homogenize_cubic_cell), which must give the same C^H.
 void homogenize_cubic(benchmark::State& state) {
-  const auto mesh = cross_lattice(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  fabkit::texture::TetHomogenizationResult r;
-  for (auto _ : state) r = fabkit::texture::homogenize_cubic_cell(mesh);
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  state.counters["tets"] = r.tets;
-  state.counters["dofs"] = r.dofs;
-  state.counters["setup_s"] = r.seconds_setup;
-  state.counters["factor_s"] = r.seconds_factor;
-  state.counters["solve_s"] = r.seconds_solve;
-  state.counters["peak_MiB"] = usage.ru_maxrss / 1024.0;
+  run_homogenization(state, [](const auto& m) { return fabkit::texture::homogenize_cubic_cell(m); });
 }
 
 }  // namespace

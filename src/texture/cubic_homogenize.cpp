@@ -38,20 +38,8 @@ struct CaseResult {
 TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& opt) {
   const auto t0 = Clock::now();
   TetHomogenizationResult result;
-  if (mesh.tets.empty()) throw InputError("tet mesh has no tetrahedra");
-  if (!(opt.youngs_modulus_mpa > 0) || !(opt.poisson_ratio > -1 && opt.poisson_ratio < 0.5))
-    throw InputError("base material out of range: need E > 0 and -1 < nu < 0.5");
-  Vec3 lo = opt.cell_min, hi = opt.cell_max;
-  if (lo == hi) {
-    lo = hi = mesh.nodes[mesh.tets[0][0]];
-    for (const auto& t : mesh.tets)
-      for (int v : t) {
-        lo = lo.cwiseMin(mesh.nodes[v]);
-        hi = hi.cwiseMax(mesh.nodes[v]);
-      }
-  }
+  const auto [lo, hi] = homogenization_cell(mesh, opt);
   const Vec3 size = hi - lo;
-  if (!(size.minCoeff() > 0)) throw InputError("tet mesh cell has zero extent");
   if (std::abs(size.x() - size.y()) > 1e-9 * size.x() || std::abs(size.x() - size.z()) > 1e-9 * size.x())
     throw InputError("cubic homogenization needs a cubic cell");
   const Vec3 centre = 0.5 * (lo + hi);

@@ -6,10 +6,33 @@
 #include <Eigen/Core>
 #include <array>
 
+#include <utility>
+
+#include "core/error.h"
 #include "core/mesh.h"
 #include "texture/elasticity.h"
+#include "texture/tet_homogenize.h"
 
 namespace fabkit::texture {
+
+//! Checks the mesh and base material of a homogenization and returns its period cell (lo, hi):
+//! the options' cell, or the mesh's bounding box when they leave it empty. InputError otherwise.
+inline std::pair<Vec3, Vec3> homogenization_cell(const TetMesh& mesh, const TetHomogenizationOptions& opt) {
+  if (mesh.tets.empty()) throw InputError("tet mesh has no tetrahedra");
+  if (!(opt.youngs_modulus_mpa > 0) || !(opt.poisson_ratio > -1 && opt.poisson_ratio < 0.5))
+    throw InputError("base material out of range: need E > 0 and -1 < nu < 0.5");
+  Vec3 lo = opt.cell_min, hi = opt.cell_max;
+  if (lo == hi) {
+    lo = hi = mesh.nodes[mesh.tets[0][0]];
+    for (const auto& t : mesh.tets)
+      for (int v : t) {
+        lo = lo.cwiseMin(mesh.nodes[v]);
+        hi = hi.cwiseMax(mesh.nodes[v]);
+      }
+  }
+  if (!((hi - lo).minCoeff() > 0)) throw InputError("tet mesh cell has zero extent");
+  return {lo, hi};
+}
 
 inline constexpr int kP2Edge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 

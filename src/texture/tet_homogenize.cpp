@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/sparse.h"
+#include "texture/p2_element.h"
 
 namespace fabkit::texture {
 
@@ -18,8 +19,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Local P2 node k >= 4 sits on the edge (kEdge[k-4][0], kEdge[k-4][1]).
-constexpr int kEdge[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+// Local P2 node k >= 4 sits on the edge kEdge[k − 4] (p2_element.h).
+constexpr const auto& kEdge = kP2Edge;
 
 // Periodic identification of points: a point's coordinates are wrapped into the cell and
 // quantized; lookups also probe the neighbouring bins so rounding never separates twins.
@@ -347,20 +348,8 @@ int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x,
 TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogenizationOptions& opt) {
   const auto t0 = Clock::now();
   TetHomogenizationResult result;
-  if (mesh.tets.empty()) throw InputError("tet mesh has no tetrahedra");
-  if (!(opt.youngs_modulus_mpa > 0) || !(opt.poisson_ratio > -1 && opt.poisson_ratio < 0.5))
-    throw InputError("base material out of range: need E > 0 and -1 < nu < 0.5");
-  Vec3 lo = opt.cell_min, hi = opt.cell_max;
-  if (lo == hi) {
-    lo = hi = mesh.nodes[mesh.tets[0][0]];
-    for (const auto& t : mesh.tets)
-      for (int v : t) {
-        lo = lo.cwiseMin(mesh.nodes[v]);
-        hi = hi.cwiseMax(mesh.nodes[v]);
-      }
-  }
+  const auto [lo, hi] = homogenization_cell(mesh, opt);
   const Vec3 size = hi - lo;
-  if (!(size.minCoeff() > 0)) throw InputError("tet mesh cell has zero extent");
   const double cell_volume = size.prod();
 
   // Quadratic nodes: the corners and one node per edge midpoint, then periodic classes.
