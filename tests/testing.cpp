@@ -22,6 +22,18 @@ Mesh load_model(const std::string& name) {
   return read_mesh(path);
 }
 
+Mesh load_model_scaled(const std::string& name, double size_mm) {
+  Mesh mesh = load_model(name);
+  Vec3 lo = mesh.positions[0], hi = lo;
+  for (const Vec3& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double scale = size_mm / (hi - lo).maxCoeff();
+  for (Vec3& p : mesh.positions) p *= scale;
+  return mesh;
+}
+
 namespace {
 struct TempDirs {
   std::vector<std::filesystem::path> dirs;

@@ -11,6 +11,8 @@ namespace fabkit::testing {
 std::string model_path(const std::string& name);
 //! Reads a libcgal-demo model (fails the test with a clear message if setup was not run).
 Mesh load_model(const std::string& name);
+//! The same, uniformly scaled about the origin so that its largest bounding-box extent is size_mm.
+Mesh load_model_scaled(const std::string& name, double size_mm);
 //! A fresh empty temporary directory, removed at process exit.
 std::string temp_dir();
 

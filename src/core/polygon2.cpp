@@ -83,22 +83,11 @@ Polygons2 polygon_xor(const Polygons2& a, const Polygons2& b, FillRule fill) {
   return boolean(a, b, cl::ctXor, fill);
 }
 
-Polygons2 offset_polyline(const Polygon2& path, bool closed, double delta_mm, const OffsetOptions& options) {
-  check_mm(delta_mm, "offset");
-  if (!(delta_mm > 0)) throw InputError("polygon2: a polyline band needs a positive width");
-  if (!(options.arc_tolerance_mm > 0.0) || !std::isfinite(options.arc_tolerance_mm))
-    throw InputError("polygon2: arc_tolerance_mm must be a positive length");
-  const cl::JoinType join = options.join == JoinType::kRound   ? cl::jtRound
-                            : options.join == JoinType::kMiter ? cl::jtMiter
-                                                               : cl::jtSquare;
-  cl::ClipperOffset offset(options.miter_limit, options.arc_tolerance_mm * kClipperUnitsPerMm);
-  offset.AddPaths(to_clipper(Polygons2{path}), join, closed ? cl::etClosedLine : cl::etOpenRound);
-  cl::Paths out;
-  offset.Execute(out, delta_mm * kClipperUnitsPerMm);
-  return from_clipper(out);
-}
+namespace {
 
-Polygons2 offset_polygons(const Polygons2& polys, double delta_mm, const OffsetOptions& options) {
+// Clipper offset of `paths` (closed polygons, closed lines or open paths per `end`), after the
+// option checks both public offsets share.
+Polygons2 run_offset(const Polygons2& paths, double delta_mm, const OffsetOptions& options, cl::EndType end) {
   check_mm(delta_mm, "offset");
   if (!(options.miter_limit >= 1.0) || !std::isfinite(options.miter_limit))
     throw InputError("polygon2: miter_limit must be a finite number >= 1");
@@ -108,10 +97,21 @@ Polygons2 offset_polygons(const Polygons2& polys, double delta_mm, const OffsetO
                             : options.join == JoinType::kMiter ? cl::jtMiter
                                                                : cl::jtSquare;
   cl::ClipperOffset offset(options.miter_limit, options.arc_tolerance_mm * kClipperUnitsPerMm);
-  offset.AddPaths(to_clipper(polys), join, cl::etClosedPolygon);
+  offset.AddPaths(to_clipper(paths), join, end);
   cl::Paths out;
   offset.Execute(out, delta_mm * kClipperUnitsPerMm);
   return from_clipper(out);
+}
+
+}  // namespace
+
+Polygons2 offset_polyline(const Polygon2& path, bool closed, double delta_mm, const OffsetOptions& options) {
+  if (!(delta_mm > 0)) throw InputError("polygon2: a polyline band needs a positive width");
+  return run_offset(Polygons2{path}, delta_mm, options, closed ? cl::etClosedLine : cl::etOpenRound);
+}
+
+Polygons2 offset_polygons(const Polygons2& polys, double delta_mm, const OffsetOptions& options) {
+  return run_offset(polys, delta_mm, options, cl::etClosedPolygon);
 }
 
 double signed_area(const Polygon2& poly) {

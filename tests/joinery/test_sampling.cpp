@@ -80,15 +80,13 @@ TEST(Sampling, SphereTracesAreSpreadStableAndConnected) {
 }
 
 TEST(Sampling, HandAtFivePercentOfTheDiagonal) {
-  Mesh mesh = testing::load_model("hand");
+  const Mesh mesh = testing::load_model_scaled("hand", 400.0);
   Vec3 lo = mesh.positions[0], hi = lo;
   for (const Vec3& p : mesh.positions) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  const double scale = 400.0 / (hi - lo).maxCoeff();
-  for (Vec3& p : mesh.positions) p *= scale;
-  const double diagonal = (hi - lo).norm() * scale;
+  const double diagonal = (hi - lo).norm();
   const Topology topo = build_topology(mesh);
   const CrossField field = compute_cross_field(mesh, topo);
   const auto t0 = std::chrono::steady_clock::now();

@@ -69,14 +69,7 @@ namespace {
 
 TEST(Traces, HandTracesStayInTheirPlanesAndEndInsideTheTolerance) {
   // A real scan (libcgal-demo hand, scaled to 400 mm): 150 traces from spread-out faces.
-  Mesh mesh = testing::load_model("hand");
-  Vec3 lo = mesh.positions[0], hi = lo;
-  for (const Vec3& p : mesh.positions) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double scale = 400.0 / (hi - lo).maxCoeff();
-  for (Vec3& p : mesh.positions) p *= scale;
+  const Mesh mesh = testing::load_model_scaled("hand", 400.0);
   const Topology topo = build_topology(mesh);
   const CrossField field = compute_cross_field(mesh, topo);
   TraceOptions options;
