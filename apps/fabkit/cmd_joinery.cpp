@@ -1,7 +1,9 @@
-// `fabkit joinery MESH -o OUT`: a mesh becomes interlocking flat slices on laser-cutter sheets
-// with an assembly order (thesis chapter 3). This session: the axis-aligned baseline
-// (`--method waffle`, thesis Fig. 3.2a) through the shared slit, label, kerf, sheet and output
-// code; the field-aligned method (§3.4–3.6) plugs into the same Structure.
+// `fabkit joinery MESH -o OUT`: a mesh becomes interlocking flat pieces on laser-cutter sheets
+// with an assembly order (thesis chapter 3): the field-aligned method (§3.4–3.6, default) or the
+// axis-aligned baseline (`--method waffle`, thesis Fig. 3.2a), through the same insertion
+// planning, slit, label, kerf, sheet and output code. Every piece is one assembly step.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -15,6 +17,8 @@
 #include "core/validate.h"
 #include "core/field/cross_field.h"
 #include "core/geodesic.h"
+#include "joinery/assembly.h"
+#include "joinery/assembly_html.h"
 #include "joinery/field_structure.h"
 #include "joinery/sheets.h"
 #include "joinery/slices.h"
@@ -37,6 +41,8 @@ struct JoineryArgs {
   std::uint64_t seed = 1;
   std::string method = "field";
   std::string repair = "auto";
+  std::string field;                 // user cross-field file (fabkit field output)
+  std::vector<int> sinks, splits;    // 1-based slice numbers (assembly.json "slice")
 };
 
 // "600x400mm" → {600, 400} (unit applies to both).
@@ -92,11 +98,11 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   }
   report.results()["repair"] = to_json(repair);
 
-  // Slices and joints.
+  // Pieces and joints.
   Structure structure;
-  std::vector<int> order;  // assembly order of slice ids
+  std::vector<int> order;  // assembly order of piece ids
   Json method_stats;
-  double diagonal = 0.0;
+  int n_sources = 0;
   {
     auto stage = report.stage("slices", &progress);
     Vec3 lo = mesh.positions[0], hi = lo;
@@ -104,7 +110,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
-    diagonal = (hi - lo).norm();
+    const double diagonal = (hi - lo).norm();
     const double r = args.radius * diagonal;
     if (r < thickness * 2)
       throw InputError("--radius: slices " + std::to_string(r) + " mm apart are closer than twice the sheet thickness");
@@ -112,21 +118,33 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       throw InputError("--radius: " + std::to_string(args.radius) + " would make more than 400 slices");
     report.parameters()["radius_mm"] = r;
     if (args.method == "waffle") {
+      if (!args.field.empty() || !args.sinks.empty() || !args.splits.empty())
+        throw InputError("--field, --sink and --split apply to --method field only");
       WaffleOptions w;
       w.thickness_mm = thickness;
       w.spacing_mm = r;
       w.min_joint_mm = 2.0 * thickness;
-      structure = waffle_structure(mesh, w);
-      // The x slices stand first (slits open upwards), then the y slices are lowered onto them
-      // (waffle_structure puts the x slices first).
-      for (const Slice& sl : structure.slices) order.push_back(sl.id);
+      structure = explode_pieces(waffle_structure(mesh, w));
+      // The x pieces stand first (slits open upwards), then the y pieces are lowered onto them.
+      for (int pass = 0; pass < 2; ++pass)
+        for (Slice& sl : structure.slices)
+          if ((std::abs(sl.plane.normal().x()) > 0.5) == (pass == 0)) {
+            order.push_back(sl.id);
+            if (pass == 1) sl.insertion = -Vec3::UnitZ();
+          }
     } else {
       const double depth = args.depth.empty() ? std::max(0.5 * r, 4.0 * thickness) : length_option(args.depth, "--depth");
       if (!(depth > thickness)) throw InputError("--depth: must be larger than --thickness");
       report.parameters()["depth_mm"] = depth;
       const Topology topology = build_topology(mesh);
-      progress.update(0.05, "cross-field");
-      const CrossField field = compute_cross_field(mesh, topology);
+      std::vector<Vec3> directions;
+      if (!args.field.empty()) {
+        directions = read_field(args.field, mesh);
+        report.parameters()["field"] = args.field;
+      } else {
+        progress.update(0.05, "cross-field");
+        directions = compute_cross_field(mesh, topology).directions;
+      }
       progress.update(0.2, "geodesics");
       const HeatGeodesicSolver geodesic(mesh);
       SamplingOptions so;
@@ -135,21 +153,29 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       so.trace.max_plane_distance_mm = 0.01 * diagonal;
       so.face_stride = std::max(1, mesh.num_faces() / 3000);
       progress.update(0.3, "sampling");
-      const Sampling sampling = sample_traces(mesh, topology, field.directions, geodesic, so);
-      progress.update(0.8, "slice graph");
+      const auto t0 = std::chrono::steady_clock::now();
+      const Sampling sampling = sample_traces(mesh, topology, directions, geodesic, so);
+      const auto t1 = std::chrono::steady_clock::now();
+      progress.update(0.7, "splits and slice graph");
       FieldStructureOptions fo;
       fo.depth_mm = depth;
       fo.thickness_mm = thickness;
-      fo.min_joint_mm = 2.0 * thickness;
+      fo.min_joint_mm = 0.5;  // every real crossing gets its slits (shorter ones would jam)
       fo.graph.sinks.seed = args.seed;
+      for (int id : args.sinks) fo.sinks.push_back(id - 1);
+      for (int id : args.splits) fo.splits.push_back(id - 1);
       double mean_edge = 0.0;
       for (const auto& e : topology.edges) mean_edge += (mesh.positions[e[0]] - mesh.positions[e[1]]).norm();
       mean_edge /= std::max<size_t>(1, topology.edges.size());
       FieldStructure fs = build_field_structure(mesh, topology, sampling, fo, 2.0 * mean_edge);
+      const auto t2 = std::chrono::steady_clock::now();
       if (fs.order.empty()) throw InfeasibleError(args.mesh + ": the slice graph has a cycle: no assembly order exists");
       structure = std::move(fs.structure);
       order = fs.order;
+      n_sources = static_cast<int>(sampling.traces.size());
+      const auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
       method_stats = {{"candidates", sampling.candidates},
+                      {"traces", sampling.traces.size()},
                       {"perfect_fits_before", fs.perfect_fits_before},
                       {"perfect_fits_after", fs.perfect_fits_after},
                       {"divergence_over_45_before", fs.over_45_before},
@@ -158,16 +184,41 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
                       {"double_intersections_removed", fs.double_removed},
                       {"improper_intersections_left", fs.improper_left},
                       {"double_intersections_left", fs.double_left},
-                      {"slices_dropped", fs.dropped_slices}};
-      // Drop slices the splits emptied.
+                      {"divergence_splits", fs.divergence_splits},
+                      {"user_splits", fs.user_splits},
+                      {"pieces_dropped", fs.dropped_pieces},
+                      {"isoperimetric_number", fs.isoperimetric_number},
+                      {"isoperimetric_exact", fs.isoperimetric_exact},
+                      {"isoperimetric_lower_bound", fs.isoperimetric_lower_bound},
+                      {"intersection_graph_nodes", fs.intersection_nodes},
+                      {"intersection_graph_arcs", fs.intersection_arcs},
+                      {"sinks", std::count(fs.sink.begin(), fs.sink.end(), 1)},
+                      {"seconds_sampling", seconds(t0, t1)},
+                      {"seconds_structure", seconds(t1, t2)}};
     }
   }
-  const int n_slices = static_cast<int>(structure.slices.size());
-  if (n_slices == 0) throw InfeasibleError(args.mesh + ": no slice plane meets the solid");
-  std::vector<int> step_of(n_slices, 0);
+  const int n_pieces = static_cast<int>(structure.slices.size());
+  if (n_pieces == 0) throw InfeasibleError(args.mesh + ": no slice plane meets the solid");
+  if (args.method == "waffle") {
+    std::vector<char> seen;
+    for (const Slice& sl : structure.slices) {
+      if (sl.source >= static_cast<int>(seen.size())) seen.resize(sl.source + 1, 0);
+      seen[sl.source] = 1;
+    }
+    n_sources = static_cast<int>(std::count(seen.begin(), seen.end(), 1));
+  }
+
+  // Insertion directions, slit orientation and the sweep check of every insertion.
+  InsertionPlan plan;
+  {
+    auto stage = report.stage("insertions", &progress);
+    plan = args.method == "field" ? plan_insertions_reordering(structure, order, thickness)
+                                  : plan_insertions(structure, order, thickness, false);
+  }
+  std::vector<int> step_of(n_pieces, 0);
   for (size_t k = 0; k < order.size(); ++k) step_of[order[k]] = static_cast<int>(k) + 1;
-  // Connectivity of the slices with material (joints join them).
-  std::vector<int> comp(n_slices);
+  // Connectivity of the pieces (joints join them).
+  std::vector<int> comp(n_pieces);
   std::iota(comp.begin(), comp.end(), 0);
   const auto find = [&comp](int x) {
     while (comp[x] != x) x = comp[x] = comp[comp[x]];
@@ -175,73 +226,62 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   };
   for (const Joint& j : structure.joints) comp[find(j.a)] = find(j.b);
   int components = 0;
-  for (int i = 0; i < n_slices; ++i) components += find(i) == i && !structure.slices[i].region.empty();
+  for (int i = 0; i < n_pieces; ++i) components += find(i) == i;
 
-  // Parts: each piece of each slit slice, labelled with its step number; each slit with its mate's.
-  std::vector<Part> parts;
-  std::vector<int> part_slice;
-  int unlabelled = 0, labelled_slits = 0, floating_pieces = 0;
+  // Parts: every piece with its slits, labelled with its step number; each slit with its mate's.
+  std::vector<Part> parts(n_pieces);
+  std::vector<Polygons2> regions;
+  int unlabelled = 0, labelled_slits = 0, floating_pieces = 0, broken_pieces = 0;
   double cut_length = 0.0;
+  SlitMargin margin;
   {
     auto stage = report.stage("parts", &progress);
-    const std::vector<Polygons2> regions = slit_regions(structure, thickness);
-    for (int s = 0; s < n_slices; ++s) {
-      const auto pieces = region_pieces(regions[s]);
-      for (size_t k = 0; k < pieces.size(); ++k) {
-        Part part;
-        part.id = static_cast<int>(parts.size());
-        part.name = std::to_string(step_of[s]) + (pieces.size() > 1 ? "." + std::to_string(k + 1) : "");
-        part.cut = pieces[k];
-        if (!add_label(part, part.name)) ++unlabelled;
-        bool has_joint = false;
-        // Mate numbers beside the closed end of each slit of this slice that lies in this piece.
-        for (size_t ji = 0; ji < structure.joints.size(); ++ji) {
-          const Joint& j = structure.joints[ji];
-          if (j.a != s && j.b != s) continue;
-          const Slice& slice = structure.slices[s];
-          const Vec2 m = slice.plane.to_2d(j.middle());
-          const double sign = j.a == s ? 1.0 : -1.0;
-          const Vec2 dir = sign * Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
-          const Vec2 side(-dir.y(), dir.x());
-          // Only the piece that holds this slit: the material just behind its closed end.
-          {
-            const Vec2 behind = m - 1.0 * dir;
-            bool inside = false;
-            for (const auto& iv : line_intervals(part.cut, behind, Vec2(1, 0)))
-              inside = inside || (iv[0] < 0 && iv[1] > 0);
-            if (!inside) continue;
-            has_joint = true;
+    regions = slit_regions(structure, thickness);
+    margin = slit_margin(structure, regions, thickness);
+    for (int s = 0; s < n_pieces; ++s) {
+      Part& part = parts[s];
+      part.id = s;
+      part.name = std::to_string(step_of[s]);
+      part.cut = regions[s];
+      broken_pieces += region_pieces(part.cut).size() != 1;
+      if (!add_label(part, part.name)) ++unlabelled;
+      bool has_joint = false;
+      const Slice& slice = structure.slices[s];
+      // Mate numbers beside the closed end of each slit.
+      for (const Joint& j : structure.joints) {
+        if (j.a != s && j.b != s) continue;
+        has_joint = true;
+        const Vec2 m = slice.plane.to_2d(j.middle());
+        const double sign = j.a == s ? 1.0 : -1.0;
+        const Vec2 dir = sign * Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
+        const Vec2 side(-dir.y(), dir.x());
+        const std::string text = std::to_string(step_of[j.a == s ? j.b : j.a]);
+        bool placed = false;
+        // Text along the slit (up = away from it) beside its closed end on either side, or on
+        // its axis behind the closed end; smaller if it does not fit.
+        const double w = 0.5 * slit_width(j.angle_rad, thickness) + 1.0;
+        for (double h = std::min(4.0, 0.3 * j.length()); h >= 1.5 && !placed; h *= 0.75) {
+          const Vec2 extent = text_extent(text, h);
+          const Vec2 candidates[] = {m + w * side, m - (w + extent.y()) * side,
+                                     m - extent.x() * dir + w * side, m - extent.x() * dir - (w + extent.y()) * side,
+                                     m - (extent.x() + 1.0) * dir - 0.5 * extent.y() * side};
+          for (const Vec2& origin : candidates) {
+            Polygons2 box = {{origin, origin + extent.x() * dir, origin + extent.x() * dir + extent.y() * side,
+                              origin + extent.y() * side}};
+            if (signed_area(box) < 0) std::reverse(box[0].begin(), box[0].end());
+            if (std::abs(signed_area(polygon_difference(box, part.cut))) > 1e-6) continue;
+            for (auto& stroke : stroke_text(text, h, origin, std::atan2(dir.y(), dir.x())))
+              part.engrave.push_back(std::move(stroke));
+            placed = true;
+            break;
           }
-          const std::string text = std::to_string(step_of[j.a == s ? j.b : j.a]);
-          bool placed = false;
-          // Text along the slit (up = away from it) beside its closed end on either side, or on
-          // its axis behind the closed end; smaller if it does not fit.
-          const double w = 0.5 * slit_width(j.angle_rad, thickness) + 1.0;
-          for (double h = std::min(4.0, 0.3 * j.length()); h >= 1.5 && !placed; h *= 0.75) {
-            const Vec2 extent = text_extent(text, h);
-            const Vec2 candidates[] = {m + w * side, m - (w + extent.y()) * side,
-                                       m - extent.x() * dir + w * side, m - extent.x() * dir - (w + extent.y()) * side,
-                                       m - (extent.x() + 1.0) * dir - 0.5 * extent.y() * side};
-            for (const Vec2& origin : candidates) {
-              Polygons2 box = {{origin, origin + extent.x() * dir, origin + extent.x() * dir + extent.y() * side,
-                                origin + extent.y() * side}};
-              if (signed_area(box) < 0) std::reverse(box[0].begin(), box[0].end());
-              if (std::abs(signed_area(polygon_difference(box, part.cut))) > 1e-6) continue;
-              for (auto& stroke : stroke_text(text, h, origin, std::atan2(dir.y(), dir.x())))
-                part.engrave.push_back(std::move(stroke));
-              placed = true;
-              break;
-            }
-          }
-          if (placed) ++labelled_slits;
         }
-        if (!has_joint) ++floating_pieces;
-        for (const Polygon2& ring : part.cut)
-          for (size_t i = 0; i < ring.size(); ++i) cut_length += (ring[(i + 1) % ring.size()] - ring[i]).norm();
-        part.cut = kerf_compensate(part.cut, kerf);
-        parts.push_back(std::move(part));
-        part_slice.push_back(s);
+        if (placed) ++labelled_slits;
       }
+      if (!has_joint) ++floating_pieces;
+      for (const Polygon2& ring : part.cut)
+        for (size_t i = 0; i < ring.size(); ++i) cut_length += (ring[(i + 1) % ring.size()] - ring[i]).norm();
+      part.cut = kerf_compensate(part.cut, kerf);
     }
   }
 
@@ -265,39 +305,47 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   // Assembly and preview.
   {
     auto stage = report.stage("write", &progress);
+    const auto colour = [n_pieces](int s) {
+      const float hue = static_cast<float>(s) / static_cast<float>(std::max(1, n_pieces));
+      return std::array<float, 3>{0.5f + 0.5f * std::cos(6.2832f * hue), 0.5f + 0.5f * std::cos(6.2832f * (hue + 0.33f)),
+                                  0.5f + 0.5f * std::cos(6.2832f * (hue + 0.67f))};
+    };
     Json steps = Json::array();
+    std::vector<AssemblyPieceView> views(n_pieces);
+    std::vector<AssemblyStepView> step_views;
+    for (int s = 0; s < n_pieces; ++s)
+      views[s] = {structure.slices[s].plane, regions[s], parts[s].name, packing.placements[s].sheet + 1, colour(s)};
     for (int s : order) {
       const Slice& slice = structure.slices[s];
-      Json pieces = Json::array(), sheets = Json::array();
-      for (size_t p = 0; p < parts.size(); ++p)
-        if (part_slice[p] == s) {
-          pieces.push_back(parts[p].name);
-          sheets.push_back(packing.placements[p].sheet + 1);
-        }
       Json mate_steps = Json::array(), onto = Json::array();
-      Vec3 moving = Vec3::Zero();  // along the first joint it plugs through
+      AssemblyStepView view;
+      view.piece = s;
+      view.direction = slice.insertion;
       for (const Joint& j : structure.joints) {
         if (j.a == s) {
           onto.push_back(step_of[j.b]);
-          if (moving.isZero()) moving = j.direction;
+          view.onto.push_back(parts[j.b].name);
         }
         if (j.a == s || j.b == s) mate_steps.push_back(step_of[j.a == s ? j.b : j.a]);
       }
       std::string how;
-      if (args.method == "waffle")
-        how = std::abs(slice.plane.normal().x()) > 0.5 ? "stand upright in place (slits open upwards)"
-                                                        : "lower from above onto the standing slices (slits open downwards)";
+      if (slice.insertion.isZero())
+        how = onto.empty() ? "place it (the next pieces plug onto it)" : "place it";
+      else if (args.method == "waffle")
+        how = "lower it from above onto the standing pieces (slits open downwards)";
       else
-        how = onto.empty() ? "place (a sink: the others plug onto it)"
-                           : "plug onto the listed steps, moving along insertion_direction (into the volume)";
+        how = "slide it onto the listed steps along insertion_direction";
+      if (args.method == "waffle" && slice.insertion.isZero()) how = "stand it upright in place (slits open upwards)";
+      view.note = how;
+      step_views.push_back(view);
       steps.push_back({{"step", step_of[s]},
-                       {"slice", s + 1},
-                       {"parts", pieces},
-                       {"sheets", sheets},
+                       {"piece", parts[s].name},
+                       {"slice", slice.source + 1},
+                       {"sheet", packing.placements[s].sheet + 1},
                        {"plane_origin_mm", vec_json(slice.plane.origin)},
                        {"plane_normal", vec_json(slice.plane.normal())},
                        {"insertion", how},
-                       {"insertion_direction", vec_json(moving)},
+                       {"insertion_direction", vec_json(slice.insertion)},
                        {"plugs_onto", onto},
                        {"mates", mate_steps}});
     }
@@ -308,15 +356,15 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0)
         throw InputError(dir.file("assembly.json") + ": cannot write");
     }
-    // structure.glb: the input in grey and every slice's slit outline at ±τ/2 in its colour.
+    write_assembly_html(dir.file("assembly.html"), views, step_views,
+                        "fabkit joinery: " + args.mesh + " (" + args.method + ")");
+    // structure.glb: the input in grey and every piece's outline at ±τ/2 in its colour.
     GlbScene scene;
     scene.parts.push_back({mesh, {}, {}, {0.85f, 0.85f, 0.85f}, "input"});
-    const std::vector<Polygons2> regions = slit_regions(structure, thickness);
-    for (int s = 0; s < n_slices; ++s) {
+    for (int s = 0; s < n_pieces; ++s) {
       GlbScene::Lines lines;
-      const float hue = static_cast<float>(s) / static_cast<float>(std::max(1, n_slices));
-      lines.color = {0.5f + 0.5f * std::cos(6.2832f * hue), 0.5f + 0.5f * std::cos(6.2832f * (hue + 0.33f)),
-                     0.5f + 0.5f * std::cos(6.2832f * (hue + 0.67f))};
+      const auto c = colour(s);
+      lines.color = {c[0], c[1], c[2]};
       const Slice& slice = structure.slices[s];
       for (double side : {-0.5, 0.5})
         for (const Polygon2& ring : regions[s]) {
@@ -332,28 +380,57 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
 
   Json stats;
   stats["method"] = args.method;
-  stats["slices"] = order.size();
-  stats["pieces"] = parts.size();
+  stats["slices"] = n_sources;
+  stats["pieces"] = n_pieces;
   stats["joints"] = structure.joints.size();
   stats["connected"] = components == 1;
   stats["components"] = components;
   stats["acyclic"] = true;  // an order exists (checked above for the field method)
-  stats["min_slit_margin_mm"] = 0.0;  // slits are cut at exactly λ of eq. 3.1
+  stats["blocked_insertions"] = plan.blocked;
+  stats["collisions"] = plan.collisions.size();
+  stats["reoriented_insertions"] = plan.reoriented;
+  stats["reordered_insertions"] = plan.reordered;
+  stats["min_slit_margin_mm"] = margin.min_margin_mm;
+  stats["slits_measured"] = margin.slits;
+  stats["widened_slits"] = margin.widened;
   stats["pieces_without_joint"] = floating_pieces;
+  stats["pieces_cut_apart_by_slits"] = broken_pieces;
   stats["sheets"] = packing.sheets;
   stats["sheet_usage"] = packing.usage;
   stats["cut_length_m"] = cut_length / 1000.0;
   stats["unlabelled_parts"] = unlabelled;
   stats["unlabelled_slits"] = static_cast<int>(2 * structure.joints.size()) - labelled_slits;
+  {
+    int fits = 0, over = 0;
+    for (const Slice& sl : structure.slices) {
+      std::vector<Vec3> segs;
+      for (const Joint& j : structure.joints)
+        if (j.a == sl.id) segs.push_back(j.direction);
+      const double d = divergence(segs);
+      fits += d <= 1e-9;
+      over += d > 3.14159265358979323846 / 4 + 1e-12;
+    }
+    if (args.method == "waffle") {
+      stats["perfect_fits_after"] = fits;
+      stats["divergence_over_45_after"] = over;
+    }
+  }
   for (const auto& [k, v] : method_stats.items()) stats[k] = v;
   report.results()["stats"] = stats;
+  Json collisions = Json::array();
+  for (const Collision& c : plan.collisions)
+    collisions.push_back({{"step", c.step + 1}, {"piece", parts[c.piece].name}, {"hits", parts[c.other].name},
+                          {"overlap_mm2", c.overlap_mm2}});
+  report.results()["collisions"] = collisions;
   report.write(dir.file("report.json"));
   dir.commit();
-  progress.message(std::to_string(order.size()) + " slices, " + std::to_string(parts.size()) + " parts, " +
+  std::string warning;
+  if (components != 1) warning += " — WARNING: " + std::to_string(components) + " separate groups of pieces";
+  if (plan.blocked) warning += " — WARNING: " + std::to_string(plan.blocked) + " insertions collide (report.json collisions)";
+  progress.message(std::to_string(n_pieces) + " pieces from " + std::to_string(n_sources) + " slices, " +
                    std::to_string(structure.joints.size()) + " joints on " + std::to_string(packing.sheets) +
-                   " sheet(s)" + (components == 1 ? "" : " — WARNING: " + std::to_string(components) +
-                                                           " separate groups of slices") +
-                   "; wrote " + args.out + "/{sheets/, assembly.json, structure.glb, report.json}");
+                   " sheet(s)" + warning + "; wrote " + args.out +
+                   "/{sheets/, assembly.json, assembly.html, structure.glb, report.json}");
   return 0;
 }
 
@@ -380,6 +457,10 @@ void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& act
       ->check(CLI::IsMember({"field", "waffle"}))
       ->capture_default_str();
   cmd->add_option("--repair", args->repair, "auto: repair broken input; off: refuse it")->capture_default_str();
+  cmd->add_option("--field", args->field, "Cross-field file (as written by `fabkit field`) instead of computing one");
+  cmd->add_option("--sink", args->sinks, "Slices (numbers as in assembly.json \"slice\") that must be sinks")
+      ->delimiter(',');
+  cmd->add_option("--split", args->splits, "Slices to split once more (assembly.json \"slice\")")->delimiter(',');
   cmd->callback([args, &global, &action] { action = [args, &global] { return run_joinery(*args, global); }; });
 }
 

@@ -3,11 +3,15 @@
 add_library(fabkit_joinery STATIC
   stroke_font.cpp
   sheets.cpp
+  assembly_html.cpp
   slices.cpp
   traces.cpp
   sampling.cpp
   slice_graph.cpp
+  insertion.cpp
+  isoperimetric.cpp
   field_structure.cpp
+  assembly.cpp
 )
 target_include_directories(fabkit_joinery PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_joinery PUBLIC fabkit_core_geometry fabkit_core_base fabkit_options)

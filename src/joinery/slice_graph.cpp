@@ -57,11 +57,28 @@ std::vector<int> find_sink_set(int n, const std::vector<GraphEdge>& edges, const
   std::vector<int> order(n), best, chosen;
   std::iota(order.begin(), order.end(), 0);
   std::vector<int> blocked(n, 0);  // try number that blocked it
+  std::vector<char> is_forced(n, 0);
+  for (int v : options.forced) {
+    if (v < 0 || v >= n) throw InputError("sink set: node " + std::to_string(v) + " does not exist");
+    is_forced[v] = 1;
+  }
+  for (const GraphEdge& e : edges)
+    if (is_forced[e.a] && is_forced[e.b])
+      throw InputError("sink set: " + std::to_string(e.a) + " and " + std::to_string(e.b) +
+                       " intersect, so they cannot both be sinks");
   int best_score = -1;
-  for (int t = 1; t <= std::max(1, options.tries); ++t) {
+  const int tries = std::all_of(is_forced.begin(), is_forced.end(), [](char c) { return c != 0; }) ? 1 : options.tries;
+  for (int t = 1; t <= std::max(1, tries); ++t) {
     for (int i = n - 1; i > 0; --i) std::swap(order[i], order[std::uniform_int_distribution<int>(0, i)(rng)]);
     chosen.clear();
     int score = 0;
+    for (int v : options.forced) {
+      if (blocked[v] == t) continue;
+      chosen.push_back(v);
+      score += static_cast<int>(inc[v].size());
+      blocked[v] = t;
+      for (int w : adj[v]) blocked[w] = t;
+    }
     for (int v : order) {
       if (blocked[v] == t) continue;
       chosen.push_back(v);
@@ -113,7 +130,14 @@ SliceGraph build_slice_graph(int n, const std::vector<GraphEdge>& edges, const G
   g.edges = edges;
   const auto inc = incident_edges(n, edges);
   g.sink.assign(n, 0);
-  for (int v : find_sink_set(n, edges, options.sinks)) g.sink[v] = 1;
+  if (!options.fixed_sinks.empty()) {
+    if (static_cast<int>(options.fixed_sinks.size()) != n) throw InputError("slice graph: fixed_sinks needs one flag per node");
+    for (const GraphEdge& e : edges)
+      if (options.fixed_sinks[e.a] && options.fixed_sinks[e.b]) throw InputError("slice graph: two fixed sinks intersect");
+    for (int v = 0; v < n; ++v) g.sink[v] = options.fixed_sinks[v] != 0;
+  } else {
+    for (int v : find_sink_set(n, edges, options.sinks)) g.sink[v] = 1;
+  }
   // Initial order of the non-sinks: by the largest angle between any two of their segments.
   std::vector<double> spread(n, 0.0);
   for (int v = 0; v < n; ++v)

@@ -27,10 +27,13 @@ double divergence(const std::vector<Vec3>& segments);
 struct SinkSetOptions {
   int tries = 100000;         //!< randomized maximal independent sets (thesis: 10k–100k)
   std::uint64_t seed = 1;
+  //! Nodes that must be sinks (the user's edit of thesis §3.7); the random sets complete them.
+  //! Two forced nodes joined by an edge: InputError.
+  std::vector<int> forced;
 };
 
-//! The maximal independent set with the most incident arcs among `tries` random ones (ties: the
-//! first found). Deterministic for a seed. Nodes are 0..n−1.
+//! The maximal independent set containing options.forced with the most incident arcs among `tries`
+//! random ones (ties: the first found). Deterministic for a seed. Nodes are 0..n−1.
 std::vector<int> find_sink_set(int n, const std::vector<GraphEdge>& edges, const SinkSetOptions& options = {});
 
 struct SliceGraph {
@@ -49,6 +52,8 @@ struct SliceGraph {
 struct GraphOptions {
   SinkSetOptions sinks;
   int max_flips = 100000;
+  //! Per node, if not empty: the sink set to use instead of searching one (must be independent).
+  std::vector<char> fixed_sinks;
 };
 
 //! Builds and optimizes the slice graph (thesis §3.5.1): sinks get only incoming arcs; the other

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/slicing.h"
+#include "joinery/insertion.h"
 
 namespace fabkit::joinery {
 
@@ -24,6 +25,26 @@ bool point_in_ring(const Polygon2& ring, const Vec2& p) {
 }
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Andrew's monotone chain; counter-clockwise, no repeated end point.
+Polygon2 convex_hull(std::vector<Vec2> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (pts.size() < 3) return pts;
+  Polygon2 hull(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross2(hull[k - 1] - hull[k - 2], pts[i] - hull[k - 2]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross2(hull[k - 1] - hull[k - 2], pts[i] - hull[k - 2]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
 
 }  // namespace
 
@@ -145,16 +166,80 @@ Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness
   const double sign = slice.id == joint.a ? 1.0 : -1.0;
   const Vec2 m = slice.plane.to_2d(joint.middle());
   const Vec2 dir = sign * Vec2(joint.direction.dot(slice.plane.u), joint.direction.dot(slice.plane.v)).normalized();
-  // Out through the boundary: the end of the interval of the line that contains the middle.
-  double t_end = 0.5 * joint.length();
-  for (const auto& iv : line_intervals(slice.region, m, dir))
-    if (iv[0] <= 1e-9 && iv[1] >= 0) t_end = std::max(t_end, iv[1]);
-  const double half = 0.5 * slit_width(joint.angle_rad, thickness_mm);
+  // Eq. 3.1's λ is narrower than the band the other plate actually crosses at oblique joints
+  // (τ(1 + cos α)/sin α, see plate_crossing_width), so a rigid sheet would jam: cut the wider.
+  const double half = 0.5 * std::max(slit_width(joint.angle_rad, thickness_mm),
+                                     plate_crossing_width(joint.angle_rad, thickness_mm));
   const Vec2 side(-dir.y(), dir.x());
+  // Out through the boundary across the slit's whole width (an edge oblique to the slit leaves a
+  // corner otherwise): the farthest exit, along the centre line and both sides, of the material
+  // interval that starts behind the middle.
+  double t_end = 0.5 * joint.length();
+  for (double w : {-half, 0.0, half})
+    for (const auto& iv : line_intervals(slice.region, m + w * side, dir))
+      if (iv[0] <= 1e-9 && iv[1] >= 0) t_end = std::max(t_end, iv[1]);
   Polygon2 r = {m - half * side, m - half * side + (t_end + overshoot_mm) * dir,
                 m + half * side + (t_end + overshoot_mm) * dir, m + half * side};
+  if (slice.id == joint.a && !slice.insertion.isZero()) {
+    Vec2 ins(slice.insertion.dot(slice.plane.u), slice.insertion.dot(slice.plane.v));
+    if (ins.norm() > 1e-9 && std::abs(cross2(ins.normalized(), dir)) > 1e-9) {
+      ins.normalize();  // at 90° or more the sweep runs sideways: the slit cuts the piece apart
+      // Sweep of b's plate relative to a (thesis Fig. 3.6): far enough to leave a's region.
+      Vec2 lo = m, hi = m;
+      for (const Polygon2& ring : slice.region)
+        for (const Vec2& q : ring) {
+          lo = lo.cwiseMin(q);
+          hi = hi.cwiseMax(q);
+        }
+      const double far = (hi - lo).norm() + t_end + overshoot_mm;
+      std::vector<Vec2> pts = r;
+      for (const Vec2& q : r) pts.push_back(q + far * ins);
+      r = convex_hull(pts);
+    }
+  }
   if (signed_area(r) < 0) std::reverse(r.begin(), r.end());
   return r;
+}
+
+bool region_contains(const Polygons2& region, const Vec2& p) {
+  for (const auto& iv : line_intervals(region, p, Vec2(1, 0)))
+    if (iv[0] <= 0 && iv[1] >= 0) return true;
+  return false;
+}
+
+Structure explode_pieces(const Structure& structure, double min_area_mm2) {
+  Structure out;
+  std::vector<std::vector<int>> pieces_of(structure.slices.size());
+  std::vector<int> index_of;
+  for (size_t i = 0; i < structure.slices.size(); ++i) {
+    const Slice& s = structure.slices[i];
+    if (s.id >= static_cast<int>(index_of.size())) index_of.resize(s.id + 1, -1);
+    index_of[s.id] = static_cast<int>(i);
+    for (Polygons2& piece : region_pieces(s.region)) {
+      if (std::abs(signed_area(piece)) < min_area_mm2) continue;
+      Slice p = s;
+      p.id = static_cast<int>(out.slices.size());
+      p.source = s.source >= 0 ? s.source : s.id;
+      p.region = std::move(piece);
+      pieces_of[i].push_back(p.id);
+      out.slices.push_back(std::move(p));
+    }
+  }
+  const auto holder = [&](int id, const Vec3& x) {
+    if (id < 0 || id >= static_cast<int>(index_of.size()) || index_of[id] < 0) return -1;
+    for (int p : pieces_of[index_of[id]])
+      if (region_contains(out.slices[p].region, out.slices[p].plane.to_2d(x))) return p;
+    return -1;
+  };
+  for (const Joint& j : structure.joints) {
+    const int a = holder(j.a, j.middle()), b = holder(j.b, j.middle());
+    if (a < 0 || b < 0) continue;
+    Joint k = j;
+    k.a = a;
+    k.b = b;
+    out.joints.push_back(k);
+  }
+  return out;
 }
 
 Polygons2 ribbon_region(const Polygons2& section, const Polygon2& trace, bool closed, double depth_mm) {

@@ -33,6 +33,11 @@ struct Slice {
   int id = 0;
   SlicePlane plane;
   Polygons2 region;  //!< cross-section in plane coordinates, mm: outer rings CCW, holes CW
+  int source = -1;   //!< the slice (trace) this piece was cut from; −1: itself
+  //! Unit direction (in the plane) along which this piece slides into place when it is plugged
+  //! onto others; zero: it is placed, nothing moves through its slits. Its slits of joints that
+  //! are not parallel to it are widened to let the other plate pass (thesis Fig. 3.6).
+  Vec3 insertion = Vec3::Zero();
 };
 
 struct Joint {
@@ -65,10 +70,20 @@ std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_lengt
 double slit_width(double angle_rad, double thickness_mm);
 
 //! The slit of `joint` in `slice` (which must be joint.a or joint.b) in its plane coordinates: a
-//! rectangle of width slit_width centred on the intersection line, from the joint's middle out
+//! rectangle centred on the intersection line, as wide as the other plate's crossing band
+//! (plate_crossing_width, insertion.h; ≥ eq. 3.1's slit_width, equal at right angles), from the joint's middle out
 //! past the slice's boundary (towards +direction for a, −direction for b). `overshoot_mm` is how
-//! far past the boundary it extends.
+//! far past the boundary it extends. For the plugged slice a with an insertion direction that is
+//! not parallel to the joint (divergence, eq. 3.2), the slit is widened trapezoidally (thesis
+//! §3.3.2, Fig. 3.6): it is the region swept by b's plate, relative to a, while a slides along
+//! its insertion direction — the convex hull of the rectangle and its translate far along the
+//! insertion direction (narrow at the joint's middle, opening towards the edge). a's insertion
+//! must have a positive component along joint.direction.
 Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness_mm, double overshoot_mm = 1.0);
+
+
+//! Whether a 2D point lies in a region (non-zero rule).
+bool region_contains(const Polygons2& region, const Vec2& p);
 
 //! A ribbon-shaped slice (thesis §3.3.4, §3.5): the part of a cross-section within depth_mm of a
 //! trace lying on the section's boundary (2D, the slice's frame), i.e. a strip of that depth inside
@@ -91,6 +106,12 @@ struct Structure {
   std::vector<Joint> joints;
 };
 Structure waffle_structure(const Mesh& mesh, const WaffleOptions& options = {});
+
+//! Splits every slice into its connected pieces (region_pieces): each piece becomes a slice of
+//! its own (ids renumbered 0.., `source` = the original id unless already set) and each joint is
+//! moved to the pieces of a and b that hold its middle; joints whose middle is in no piece are
+//! dropped. Pieces smaller than `min_area_mm2` are dropped.
+Structure explode_pieces(const Structure& structure, double min_area_mm2 = 1.0);
 
 //! Every slice's region with all its slits cut out (index = slice id).
 std::vector<Polygons2> slit_regions(const Structure& structure, double thickness_mm);

@@ -1,0 +1,199 @@
+#include "joinery/assembly.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "joinery/slice_graph.h"
+
+namespace fabkit::joinery {
+
+namespace {
+
+// The piece's material with the slits of the given joints cut (those whose orientation is known).
+Polygons2 material(const Structure& s, int piece, const std::vector<char>& known, double thickness_mm) {
+  Polygons2 slits;
+  for (size_t k = 0; k < s.joints.size(); ++k) {
+    const Joint& j = s.joints[k];
+    if (!known[k] || (j.a != piece && j.b != piece)) continue;
+    slits.push_back(slit_rectangle(s.slices[piece], j, thickness_mm));
+  }
+  return slits.empty() ? s.slices[piece].region : polygon_difference(s.slices[piece].region, slits);
+}
+
+// The final straight slide of piece p along its insertion: long enough for every slit to clear
+// the plate it holds (its length along the joint line, from the middle out through p's edge,
+// measured along the insertion), plus 2τ.
+double slide_length(const Structure& s, int p, const std::vector<int>& out, double thickness_mm) {
+  const Slice& slice = s.slices[p];
+  if (slice.insertion.isZero()) return 0.0;
+  const Vec3 d = slice.insertion.normalized();
+  double travel = 0.0;
+  for (int e : out) {
+    const Joint& j = s.joints[e];
+    const Vec2 m = slice.plane.to_2d(j.middle());
+    const Vec2 dir = Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
+    double t_end = 0.5 * j.length();
+    for (const auto& iv : line_intervals(slice.region, m, dir))
+      if (iv[0] <= 1e-9 && iv[1] >= 0) t_end = std::max(t_end, iv[1]);
+    const double c = std::max(0.2, j.direction.normalized().dot(d));
+    travel = std::max(travel, t_end / c);
+  }
+  return travel + 2.0 * thickness_mm;
+}
+
+}  // namespace
+
+InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, double thickness_mm, bool choose) {
+  InsertionPlan plan;
+  const int n = static_cast<int>(s.slices.size());
+  std::vector<char> known(s.joints.size(), 0);  // orientation fixed (its tail is placed)
+  std::vector<char> placed(n, 0);
+  std::vector<int> standing;
+  for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+    const int p = order[k];
+    std::vector<int> out;
+    for (int e = 0; e < static_cast<int>(s.joints.size()); ++e)
+      if (s.joints[e].a == p) out.push_back(e);
+    // Candidate directions: the joints' directions by eq. 3.2's inner max (least divergent first),
+    // each in both senses (the slits open towards the surface or inwards).
+    std::vector<Vec3> candidates;
+    if (!choose || out.empty()) {
+      candidates.push_back(s.slices[p].insertion);
+    } else {
+      std::vector<std::pair<double, int>> rank;
+      for (int e : out) {
+        double worst = 0.0;
+        for (int f : out) worst = std::max(worst, line_angle(s.joints[e].direction, s.joints[f].direction));
+        rank.push_back({worst, e});
+      }
+      std::stable_sort(rank.begin(), rank.end());
+      for (const auto& [w, e] : rank)
+        for (double sign : {1.0, -1.0}) candidates.push_back(sign * s.joints[e].direction.normalized());
+    }
+    const std::vector<Joint> original = s.joints;
+    bool ok = false;
+    std::vector<Collision> first_hits;
+    Vec3 first_choice = Vec3::Zero();
+    for (size_t c = 0; c < candidates.size() && !ok; ++c) {
+      const Vec3 d = candidates[c];
+      if (choose) {
+        for (int e : out) {
+          Joint& j = s.joints[e];
+          j = original[e];
+          if (j.direction.dot(d) < 0) {
+            j.direction = -j.direction;
+            std::swap(j.start, j.end);
+          }
+        }
+        s.slices[p].insertion = d;
+      }
+      for (int e : out) known[e] = 1;
+      MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), s.slices[p].insertion};
+      moving.travel_mm = slide_length(s, p, out, thickness_mm);
+      std::vector<MovingPiece> others;
+      std::vector<int> ids;
+      for (int q : standing) {
+        others.push_back({s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()});
+        ids.push_back(q);
+      }
+      const std::vector<StepCollision> hits = sweep_collisions(moving, others, thickness_mm);
+      if (c == 0) {
+        first_choice = d;
+        for (const StepCollision& h : hits) first_hits.push_back({k, p, ids[h.other], h.overlap_mm2});
+      }
+      // A slit that cuts the piece apart (a sweep sideways) is no better than a collision.
+      ok = hits.empty() && region_pieces(moving.material).size() == 1;
+      if (ok && c > 0) ++plan.reoriented;
+    }
+    if (!ok) {
+      // Keep the least divergent choice and report it.
+      ++plan.blocked;
+      if (choose) {
+        for (int e : out) {
+          Joint& j = s.joints[e];
+          j = original[e];
+          if (j.direction.dot(first_choice) < 0) {
+            j.direction = -j.direction;
+            std::swap(j.start, j.end);
+          }
+        }
+        s.slices[p].insertion = first_choice;
+      }
+      plan.collisions.insert(plan.collisions.end(), first_hits.begin(), first_hits.end());
+    }
+    placed[p] = 1;
+    standing.push_back(p);
+  }
+  return plan;
+}
+
+InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>& order, double thickness_mm,
+                                         int max_rounds) {
+  const Structure original = structure;
+  InsertionPlan plan = plan_insertions(structure, order, thickness_mm, true);
+  std::vector<std::vector<int>> heads(structure.slices.size());
+  for (const Joint& j : original.joints) heads[j.a].push_back(j.b);
+  for (int round = 0; round < max_rounds && plan.blocked > 0; ++round) {
+    // Move a blocked piece to just before the standing piece it passes through, when all the
+    // pieces it plugs onto come before that place.
+    std::vector<int> candidate;
+    for (const Collision& c : plan.collisions) {
+      if (std::find(heads[c.piece].begin(), heads[c.piece].end(), c.other) != heads[c.piece].end()) continue;
+      const auto at = std::find(order.begin(), order.end(), c.other) - order.begin();
+      bool free = true;
+      for (int h : heads[c.piece])
+        free = free && std::find(order.begin(), order.end(), h) - order.begin() < at;
+      if (!free) continue;
+      candidate = order;
+      candidate.erase(std::find(candidate.begin(), candidate.end(), c.piece));
+      candidate.insert(candidate.begin() + at, c.piece);
+      break;
+    }
+    if (candidate.empty()) break;
+    Structure trial = original;
+    InsertionPlan p = plan_insertions(trial, candidate, thickness_mm, true);
+    if (p.blocked >= plan.blocked) break;
+    plan = p;
+    plan.reordered = round + 1;
+    order = candidate;
+    structure = std::move(trial);
+  }
+  return plan;
+}
+
+SlitMargin slit_margin(const Structure& s, const std::vector<Polygons2>& regions, double thickness_mm) {
+  SlitMargin m;
+  m.min_margin_mm = std::numeric_limits<double>::infinity();
+  for (const Joint& j : s.joints)
+    for (int piece : {j.a, j.b}) {
+      const Slice& slice = s.slices[piece];
+      const double sign = piece == j.a ? 1.0 : -1.0;
+      const Vec2 dir = sign * Vec2(j.direction.dot(slice.plane.u), j.direction.dot(slice.plane.v)).normalized();
+      const Vec2 side(-dir.y(), dir.x());
+      const Vec2 mid = slice.plane.to_2d(j.middle());
+      const double need = std::max(slit_width(j.angle_rad, thickness_mm), plate_crossing_width(j.angle_rad, thickness_mm));
+      bool wide = false;
+      ++m.slits;
+      for (double f : {0.25, 0.5, 0.75}) {
+        const Vec2 q = mid + f * 0.5 * j.length() * dir;
+        double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+        bool inside = false;
+        for (const auto& iv : line_intervals(regions[piece], q, side)) {
+          if (iv[0] < 0 && iv[1] > 0) inside = true;
+          if (iv[1] <= 0) lo = std::max(lo, iv[1]);
+          if (iv[0] >= 0) hi = std::min(hi, iv[0]);
+        }
+        // The gap must hold the plate centred on the joint line: twice the nearer side.
+        const double width = inside ? 0.0 : 2.0 * std::min(-lo, hi);
+        if (!std::isfinite(width)) continue;  // open on a side: nothing to measure
+        m.min_margin_mm = std::min(m.min_margin_mm, width - need);
+        wide = wide || width > need + 0.01;
+      }
+      m.widened += wide;
+    }
+  if (!std::isfinite(m.min_margin_mm)) m.min_margin_mm = 0.0;
+  return m;
+}
+
+}  // namespace fabkit::joinery

@@ -1,0 +1,53 @@
+// Insertion planning for an assembly order (thesis §3.3.2, §3.6, and the sweep check beyond the
+// thesis): each piece's insertion direction, the orientation of its slits, a sweep of every
+// insertion into the partly built structure, and a measurement of the slits as cut.
+#pragma once
+
+#include <vector>
+
+#include "joinery/insertion.h"
+#include "joinery/slices.h"
+
+namespace fabkit::joinery {
+
+struct InsertionPlan {
+  //! Pieces whose insertion collides with the standing pieces in every direction tried.
+  int blocked = 0;
+  //! Pieces that slide along another direction than their least divergent one (eq. 3.2) or the
+  //! opposite sense, because that one collided.
+  int reoriented = 0;
+  std::vector<Collision> collisions;  //!< of the chosen insertions (step = index in order)
+  int reordered = 0;                  //!< pieces moved earlier in the order to avoid a collision
+};
+
+//! Walks the order. For a piece that plugs onto earlier ones (joints with a == piece), when
+//! `choose` is set, tries as insertion direction each of its joint directions, in both senses,
+//! the least divergent first (eq. 3.2: the direction whose largest angle to the others is
+//! smallest), orients its joints so that their direction has a positive component along it (the
+//! open ends of its slits lead as it slides onto the heads), widens its slits
+//! (Fig. 3.6, see slit_rectangle) and sweeps it into the standing pieces (insertion_collisions);
+//! keeps the first that does not collide. Without `choose` the given insertions are only checked.
+//! Pieces that plug onto nothing are placed (insertion zero) and checked where they stand.
+//! The checks use the standing pieces' slits known at that step; later slits only remove
+//! material, so a verdict of no collision stays true for the parts as cut.
+InsertionPlan plan_insertions(Structure& structure, const std::vector<int>& order, double thickness_mm, bool choose);
+
+//! plan_insertions with `choose`, then up to `max_rounds` repairs by reordering: a blocked piece
+//! that passes through a standing piece it is not joined to is moved to just before that piece
+//! (when everything it plugs onto is still earlier), kept if fewer insertions are blocked.
+//! `order` is updated.
+InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>& order, double thickness_mm,
+                                         int max_rounds = 8);
+
+struct SlitMargin {
+  double min_margin_mm = 0.0;  //!< least (gap across the slit − λ of eq. 3.1) over all slits
+  int slits = 0;               //!< slits measured (two per joint)
+  int widened = 0;             //!< slits wider than λ somewhere along them (trapezoidal)
+};
+
+//! Measures every slit in the cut outlines `regions` (slit_regions): across the slit at a quarter,
+//! half and three quarters of the way from the joint's middle to its open end, the width of the
+//! gap in the material around the joint line, minus the λ the plates need (eq. 3.1).
+SlitMargin slit_margin(const Structure& structure, const std::vector<Polygons2>& regions, double thickness_mm);
+
+}  // namespace fabkit::joinery
