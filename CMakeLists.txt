@@ -51,6 +51,9 @@ endif()
 add_subdirectory(src/core)
 add_subdirectory(src/texture)
 add_subdirectory(src/joinery)
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/flexmold/CMakeLists.txt)
+  add_subdirectory(src/flexmold)  # FlexMolds (chapter 4), being built up module by module
+endif()
 add_subdirectory(apps/fabkit)
 
 if(FABKIT_BUILD_TESTS)

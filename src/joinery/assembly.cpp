@@ -129,36 +129,59 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
 }
 
 InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>& order, double thickness_mm,
-                                         int max_rounds) {
+                                         int max_trials) {
   const Structure original = structure;
   InsertionPlan plan = plan_insertions(structure, order, thickness_mm, true);
-  std::vector<std::vector<int>> heads(structure.slices.size());
-  for (const Joint& j : original.joints) heads[j.a].push_back(j.b);
-  for (int round = 0; round < max_rounds && plan.blocked > 0; ++round) {
-    // Move a blocked piece to just before the standing piece it passes through, when all the
-    // pieces it plugs onto come before that place.
-    std::vector<int> candidate;
+  std::vector<std::vector<int>> heads(structure.slices.size()), tails(structure.slices.size());
+  for (const Joint& j : original.joints) {
+    heads[j.a].push_back(j.b);
+    tails[j.b].push_back(j.a);
+  }
+  int trials = 0, moved = 0;
+  bool improved = true;
+  while (improved && plan.blocked > 0 && trials < max_trials) {
+    improved = false;
+    // Candidate moves for each collision: the blocked piece just before the piece it passes
+    // through (if everything it plugs onto is still earlier), or that piece just after it (if
+    // nothing that plugs onto that piece comes before).
+    std::vector<std::vector<int>> moves;
     for (const Collision& c : plan.collisions) {
-      if (std::find(heads[c.piece].begin(), heads[c.piece].end(), c.other) != heads[c.piece].end()) continue;
-      const auto at = std::find(order.begin(), order.end(), c.other) - order.begin();
+      const auto pos = [&](int v) { return static_cast<int>(std::find(order.begin(), order.end(), v) - order.begin()); };
+      const int at_other = pos(c.other), at_piece = pos(c.piece);
+      bool joined = false;
+      for (int h : heads[c.piece]) joined = joined || h == c.other;
+      if (joined) continue;
       bool free = true;
-      for (int h : heads[c.piece])
-        free = free && std::find(order.begin(), order.end(), h) - order.begin() < at;
-      if (!free) continue;
-      candidate = order;
-      candidate.erase(std::find(candidate.begin(), candidate.end(), c.piece));
-      candidate.insert(candidate.begin() + at, c.piece);
+      for (int h : heads[c.piece]) free = free && pos(h) < at_other;
+      if (free) {
+        std::vector<int> m = order;
+        m.erase(m.begin() + at_piece);
+        m.insert(m.begin() + at_other, c.piece);
+        moves.push_back(std::move(m));
+      }
+      free = true;
+      for (int t : tails[c.other]) free = free && pos(t) > at_piece;
+      if (free) {
+        std::vector<int> m = order;
+        m.erase(m.begin() + at_other);
+        m.insert(m.begin() + at_piece, c.other);  // now right after the blocked piece
+        moves.push_back(std::move(m));
+      }
+    }
+    for (const std::vector<int>& candidate : moves) {
+      if (trials++ >= max_trials) break;
+      Structure trial = original;
+      InsertionPlan p = plan_insertions(trial, candidate, thickness_mm, true);
+      if (p.blocked >= plan.blocked) continue;
+      plan = p;
+      plan.reordered = ++moved;
+      order = candidate;
+      structure = std::move(trial);
+      improved = true;
       break;
     }
-    if (candidate.empty()) break;
-    Structure trial = original;
-    InsertionPlan p = plan_insertions(trial, candidate, thickness_mm, true);
-    if (p.blocked >= plan.blocked) break;
-    plan = p;
-    plan.reordered = round + 1;
-    order = candidate;
-    structure = std::move(trial);
   }
+  plan.reordered = moved;
   return plan;
 }
 

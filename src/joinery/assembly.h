@@ -32,12 +32,13 @@ struct InsertionPlan {
 //! material, so a verdict of no collision stays true for the parts as cut.
 InsertionPlan plan_insertions(Structure& structure, const std::vector<int>& order, double thickness_mm, bool choose);
 
-//! plan_insertions with `choose`, then up to `max_rounds` repairs by reordering: a blocked piece
-//! that passes through a standing piece it is not joined to is moved to just before that piece
-//! (when everything it plugs onto is still earlier), kept if fewer insertions are blocked.
-//! `order` is updated.
+//! plan_insertions with `choose`, then repairs by reordering (at most `max_trials` re-plans): for a
+//! blocked piece that passes through a standing piece it is not joined to, either the blocked
+//! piece moves to just before that piece (when everything it plugs onto is still earlier) or
+//! that piece to just after it (when nothing plugging onto it comes earlier); a move is kept
+//! if fewer insertions are blocked. `order` is updated.
 InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>& order, double thickness_mm,
-                                         int max_rounds = 8);
+                                         int max_trials = 16);
 
 struct SlitMargin {
   double min_margin_mm = 0.0;  //!< least (gap across the slit − λ of eq. 3.1) over all slits

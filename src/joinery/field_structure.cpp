@@ -43,7 +43,7 @@ Box box_of(const Slice& s) {
 // end nearer the surface). Improper ones (§3.5.4: no end on the surface) go to `improper`.
 struct Finder {
   const SpatialIndex& index;
-  double min_joint_mm, surface_tol_mm;
+  double min_joint_mm, surface_tol_mm, thickness_mm;
 
   void operator()(const std::vector<Slice>& slices, std::vector<Joint>& proper, std::vector<Joint>* improper) const {
     proper.clear();
@@ -52,7 +52,7 @@ struct Finder {
     for (size_t i = 0; i < slices.size(); ++i)
       for (size_t j = i + 1; j < slices.size(); ++j) {
         if (slices[i].region.empty() || slices[j].region.empty() || !boxes[i].overlaps(boxes[j])) continue;
-        for (Joint jt : slice_joints(slices[i], slices[j], min_joint_mm)) {
+        for (Joint jt : slice_joints(slices[i], slices[j], min_joint_mm, Vec3::UnitZ(), thickness_mm)) {
           const double d_start = index.closest_point(jt.start).distance;
           const double d_end = index.closest_point(jt.end).distance;
           if (std::min(d_start, d_end) > surface_tol_mm) {
@@ -312,7 +312,7 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
     s.region = ribbon_region(section, curves[i], t.closed, options.depth_mm);
   }
   const SpatialIndex index(mesh);
-  const Finder finder{index, options.min_joint_mm, surface_tol_mm};
+  const Finder finder{index, options.min_joint_mm, surface_tol_mm, tau};
 
   // Improper intersections (§3.5.4): the ribbons meet only inside the volume. Split both.
   std::vector<Joint> improper;
@@ -427,7 +427,7 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
       for (int q = 0; q < static_cast<int>(trial.slices.size()); ++q) {
         if (q == p || !bp.overlaps(box_of(trial.slices[q]))) continue;
         const Slice &x = trial.slices[std::min(p, q)], &y = trial.slices[std::max(p, q)];
-        for (Joint jt : slice_joints(x, y, options.min_joint_mm)) {
+        for (Joint jt : slice_joints(x, y, options.min_joint_mm, Vec3::UnitZ(), tau)) {
           const double d0 = index.closest_point(jt.start).distance, d1 = index.closest_point(jt.end).distance;
           if (std::min(d0, d1) > surface_tol_mm) continue;
           if (d1 < d0) {

@@ -125,7 +125,22 @@ std::vector<std::array<double, 2>> line_intervals(const Polygons2& region, const
   return out;
 }
 
-std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_length_mm, const Vec3& up) {
+namespace {
+
+// Sorted union of intervals.
+std::vector<std::array<double, 2>> merge_intervals(std::vector<std::array<double, 2>> v) {
+  std::sort(v.begin(), v.end());
+  std::vector<std::array<double, 2>> out;
+  for (const auto& iv : v)
+    if (!out.empty() && iv[0] <= out.back()[1]) out.back()[1] = std::max(out.back()[1], iv[1]);
+    else out.push_back(iv);
+  return out;
+}
+
+}  // namespace
+
+std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_length_mm, const Vec3& up,
+                                double thickness_mm) {
   const Vec3 na = a.plane.normal(), nb = b.plane.normal();
   Vec3 d = na.cross(nb);
   const double dn = d.norm();
@@ -135,12 +150,22 @@ std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_lengt
   const Vec3 p = (ha * nb.cross(d) + hb * d.cross(na)) / (dn * dn);
   d /= dn;
   if (d.dot(up) < 0) d = -d;
+  const double angle = std::acos(std::clamp(std::abs(na.dot(nb)), 0.0, 1.0));
+  // With a thickness: where the slice has material anywhere across the band the other plate
+  // crosses (lines at offsets up to half the crossing width), so plates that touch only off the
+  // mid-line (a ribbon curving back near the other) still count as meeting there.
+  const double half = thickness_mm > 0 ? 0.5 * plate_crossing_width(angle, thickness_mm) : 0.0;
   const auto intervals = [&](const Slice& s) {
-    return line_intervals(s.region, s.plane.to_2d(p), Vec2(d.dot(s.plane.u), d.dot(s.plane.v)));
+    const Vec2 d2(d.dot(s.plane.u), d.dot(s.plane.v));
+    const Vec2 side = Vec2(-d2.y(), d2.x()).normalized();
+    if (half <= 0) return line_intervals(s.region, s.plane.to_2d(p), d2);
+    std::vector<std::array<double, 2>> all;
+    for (double f : {-1.0, -0.5, 0.0, 0.5, 1.0})
+      for (const auto& iv : line_intervals(s.region, s.plane.to_2d(p) + f * half * side, d2)) all.push_back(iv);
+    return merge_intervals(all);
   };
   const auto ia = intervals(a), ib = intervals(b);
   std::vector<Joint> out;
-  const double angle = std::acos(std::clamp(std::abs(na.dot(nb)), 0.0, 1.0));
   for (const auto& x : ia)
     for (const auto& y : ib) {
       const double t0 = std::max(x[0], y[0]), t1 = std::min(x[1], y[1]);
@@ -174,10 +199,16 @@ Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness
   // Out through the boundary across the slit's whole width (an edge oblique to the slit leaves a
   // corner otherwise): the farthest exit, along the centre line and both sides, of the material
   // interval that starts behind the middle.
-  double t_end = 0.5 * joint.length();
-  for (double w : {-half, 0.0, half})
+  // The sides are capped at 5 half-widths past the centre line's exit (edges up to ~79° oblique),
+  // so a side running along material does not carry the slit through the rest of the piece.
+  const auto exit = [&](double w) {
+    double t = 0.0;
     for (const auto& iv : line_intervals(slice.region, m + w * side, dir))
-      if (iv[0] <= 1e-9 && iv[1] >= 0) t_end = std::max(t_end, iv[1]);
+      if (iv[0] <= 1e-9 && iv[1] >= 0) t = std::max(t, iv[1]);
+    return t;
+  };
+  const double centre = std::max(0.5 * joint.length(), exit(0.0));
+  const double t_end = std::max(centre, std::min(std::max(exit(-half), exit(half)), centre + 5.0 * half));
   Polygon2 r = {m - half * side, m - half * side + (t_end + overshoot_mm) * dir,
                 m + half * side + (t_end + overshoot_mm) * dir, m + half * side};
   if (slice.id == joint.a && !slice.insertion.isZero()) {

@@ -62,8 +62,11 @@ std::vector<std::array<double, 2>> line_intervals(const Polygons2& region, const
 
 //! The joints of slices a and b: every interval of their planes' intersection line inside both
 //! sections and longer than min_length_mm. Parallel planes have none. `direction` is chosen with
-//! a positive dot product with `up` (if that is 0, with the line direction n_a × n_b).
-std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_length_mm, const Vec3& up = Vec3::UnitZ());
+//! a positive dot product with `up` (if that is 0, with the line direction n_a × n_b). With a
+//! `thickness_mm`, a slice's interval is where it has material anywhere across the band the other
+//! plate crosses (plate_crossing_width): thick plates that meet only off the mid-line are found.
+std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_length_mm, const Vec3& up = Vec3::UnitZ(),
+                                double thickness_mm = 0.0);
 
 //! Slit width for plates of thickness τ meeting at angle α (thesis eq. 3.1):
 //! λ = (|tan(π/2 − α)| + 1)·τ, so the plate fits through the slit when inserted at that angle.
