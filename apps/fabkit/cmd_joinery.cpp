@@ -260,7 +260,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
         // Text along the slit (up = away from it) beside its closed end on either side, or on
         // its axis behind the closed end; smaller if it does not fit.
         const double w = 0.5 * slit_width(j.angle_rad, thickness) + 1.0;
-        for (double h = std::min(4.0, 0.3 * j.length()); h >= 1.5 && !placed; h *= 0.75) {
+        for (double h = std::min(4.0, std::max(2.0, 0.3 * j.length())); h >= 1.5 && !placed; h *= 0.75) {
           const Vec2 extent = text_extent(text, h);
           const Vec2 candidates[] = {m + w * side, m - (w + extent.y()) * side,
                                      m - extent.x() * dir + w * side, m - extent.x() * dir - (w + extent.y()) * side,
