@@ -390,6 +390,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   stats["collisions"] = plan.collisions.size();
   stats["reoriented_insertions"] = plan.reoriented;
   stats["reordered_insertions"] = plan.reordered;
+  stats["clearance_cuts"] = plan.clearance_cuts;
   stats["min_slit_margin_mm"] = margin.min_margin_mm;
   stats["slits_measured"] = margin.slits;
   stats["widened_slits"] = margin.widened;

@@ -70,6 +70,15 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       std::stable_sort(rank.begin(), rank.end());
       for (const auto& [w, e] : rank)
         for (double sign : {1.0, -1.0}) candidates.push_back(sign * s.joints[e].direction.normalized());
+      // Then slides turned within the plane by up to 30° from those (the slits widen by the
+      // sweep, Fig. 3.6): a ribbon that curves back across its joint line may pass that way.
+      const Vec3 n = s.slices[p].plane.normal().normalized();
+      const size_t straight = candidates.size();
+      for (double deg : {15.0, -15.0, 30.0, -30.0})
+        for (size_t c = 0; c < straight; ++c) {
+          const double t = deg * 3.14159265358979323846 / 180.0;
+          candidates.push_back(std::cos(t) * candidates[c] + std::sin(t) * n.cross(candidates[c]));
+        }
     }
     const std::vector<Joint> original = s.joints;
     bool ok = false;
@@ -105,6 +114,42 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       // A slit that cuts the piece apart (a sweep sideways) is no better than a collision.
       ok = hits.empty() && region_pieces(moving.material).size() == 1;
       if (ok && c > 0) ++plan.reoriented;
+    }
+    if (!ok && choose) {
+      // Fix by cutting a clearance (beyond the thesis' Fig. 3.6 widening): along the least
+      // divergent slide, cut out of the piece everything the standing plates it hits sweep
+      // through; kept if the piece stays one part, keeps every joint and then slides free.
+      for (int e : out) {
+        Joint& j = s.joints[e];
+        j = original[e];
+        if (j.direction.dot(first_choice) < 0) {
+          j.direction = -j.direction;
+          std::swap(j.start, j.end);
+        }
+      }
+      s.slices[p].insertion = first_choice;
+      MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), first_choice};
+      moving.travel_mm = slide_length(s, p, out, thickness_mm);
+      Polygons2 clearance;
+      for (const Collision& c : first_hits) {
+        const MovingPiece other{s.slices[c.other].plane, material(s, c.other, known, thickness_mm), Vec3::Zero()};
+        for (Polygon2& ring : swept_footprint(moving, other, thickness_mm)) clearance.push_back(std::move(ring));
+      }
+      const Polygons2 before = s.slices[p].region;
+      if (!clearance.empty()) {
+        s.slices[p].region = polygon_difference(before, offset_polygons(polygon_union(clearance, {}), 0.1));
+        bool keeps = region_pieces(s.slices[p].region).size() == 1;
+        for (const Joint& j : s.joints)
+          if (j.a == p || j.b == p) keeps = keeps && region_contains(s.slices[p].region, s.slices[p].plane.to_2d(j.middle()));
+        moving.material = material(s, p, known, thickness_mm);
+        if (keeps && region_pieces(moving.material).size() == 1) {
+          std::vector<MovingPiece> others;
+          for (int q : standing) others.push_back({s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()});
+          ok = sweep_collisions(moving, others, thickness_mm).empty();
+        }
+        if (ok) ++plan.clearance_cuts;
+        else s.slices[p].region = before;
+      }
     }
     if (!ok) {
       // Keep the least divergent choice and report it.

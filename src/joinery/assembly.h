@@ -18,6 +18,7 @@ struct InsertionPlan {
   int reoriented = 0;
   std::vector<Collision> collisions;  //!< of the chosen insertions (step = index in order)
   int reordered = 0;                  //!< pieces moved earlier in the order to avoid a collision
+  int clearance_cuts = 0;             //!< pieces trimmed where a standing plate sweeps through them
 };
 
 //! Walks the order. For a piece that plugs onto earlier ones (joints with a == piece), when
@@ -26,7 +27,9 @@ struct InsertionPlan {
 //! smallest), orients its joints so that their direction has a positive component along it (the
 //! open ends of its slits lead as it slides onto the heads), widens its slits
 //! (Fig. 3.6, see slit_rectangle) and sweeps it into the standing pieces (insertion_collisions);
-//! keeps the first that does not collide. Without `choose` the given insertions are only checked.
+//! keeps the first that does not collide. If none is free, cuts out of the piece the region the
+//! standing plates it hits sweep through (its least divergent slide), if it stays one part with
+//! all its joints. Without `choose` the given insertions are only checked.
 //! Pieces that plug onto nothing are placed (insertion zero) and checked where they stand.
 //! The checks use the standing pieces' slits known at that step; later slits only remove
 //! material, so a verdict of no collision stays true for the parts as cut.

@@ -296,6 +296,21 @@ Prepared prepare(const MovingPiece& piece, int i, double thickness_mm, double to
   return pr;
 }
 
+// The region of p's mid-plane that q's plate passes through while p slides in (empty if none).
+Polygons2 pair_footprint(const MovingPiece& p, const Prepared& pp, const MovingPiece& q, const Prepared& pq,
+                         double thickness_mm, double tolerance_mm) {
+  if (pp.shrunk.empty() || pq.shrunk.empty() || !swept_box_meets(pp.box, pp.d, pq.box)) return {};
+  const Vec2 d2(pp.d.dot(p.plane.u), pp.d.dot(p.plane.v));
+  const double far = p.travel_mm > 0 ? p.travel_mm
+                                     : (pp.box.hi.cwiseMax(pq.box.hi) - pp.box.lo.cwiseMin(pq.box.lo)).norm() + 1.0;
+  const Vec2 sweep = far * d2;
+  if (pp.n.cross(pq.n).norm() < kParallelSin) {
+    if (std::abs(pp.n.dot(q.plane.origin - p.plane.origin)) >= thickness_mm - tolerance_mm) return {};
+    return parallel_footprint(p, q, pq, sweep);
+  }
+  return crossing_footprint(p, pp, q, pq, thickness_mm, sweep);
+}
+
 // Overlap area of moving p swept into standing q (0: none).
 double pair_overlap(const MovingPiece& p, const Prepared& pp, const MovingPiece& q, const Prepared& pq,
                     double thickness_mm, double tolerance_mm) {
@@ -352,6 +367,13 @@ std::vector<StepCollision> sweep_collisions(const MovingPiece& moving, const std
     if (area > 0) out.push_back({j, area});
   }
   return out;
+}
+
+Polygons2 swept_footprint(const MovingPiece& moving, const MovingPiece& standing, double thickness_mm,
+                          double tolerance_mm) {
+  check_options(thickness_mm, tolerance_mm);
+  return pair_footprint(moving, prepare(moving, 0, thickness_mm, tolerance_mm), standing,
+                        prepare(standing, 1, thickness_mm, tolerance_mm), thickness_mm, tolerance_mm);
 }
 
 }  // namespace fabkit::joinery

@@ -66,4 +66,10 @@ struct StepCollision {
 std::vector<StepCollision> sweep_collisions(const MovingPiece& moving, const std::vector<MovingPiece>& standing,
                                             double thickness_mm, double tolerance_mm = 0.05);
 
+//! The region of `moving`'s mid-plane (its plane coordinates) that `standing`'s plate passes
+//! through while `moving` slides in: cutting it out of `moving` clears the insertion of that
+//! piece. Empty if their plates never meet.
+Polygons2 swept_footprint(const MovingPiece& moving, const MovingPiece& standing, double thickness_mm,
+                          double tolerance_mm = 0.05);
+
 }  // namespace fabkit::joinery
