@@ -20,6 +20,7 @@
 #include "joinery/assembly.h"
 #include "joinery/assembly_html.h"
 #include "joinery/field_structure.h"
+#include "joinery/regularize.h"
 #include "joinery/sheets.h"
 #include "joinery/slices.h"
 
@@ -42,6 +43,9 @@ struct JoineryArgs {
   std::string method = "field";
   std::string repair = "auto";
   std::string field;                 // user cross-field file (fabkit field output)
+  // Global regularization (§3.4.5): off by default — on hand it evens the intersection spacing
+  // (CV 0.39 → 0.35) but the structure built from the moved traces came out worse (issue 4 note).
+  std::string regularize = "off";
   std::vector<int> sinks, splits;    // 1-based slice numbers (assembly.json "slice")
 };
 
@@ -154,7 +158,16 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       so.face_stride = std::max(1, mesh.num_faces() / 3000);
       progress.update(0.3, "sampling");
       const auto t0 = std::chrono::steady_clock::now();
-      const Sampling sampling = sample_traces(mesh, topology, directions, geodesic, so);
+      Sampling sampling = sample_traces(mesh, topology, directions, geodesic, so);
+      double mean_edge = 0.0;
+      for (const auto& e : topology.edges) mean_edge += (mesh.positions[e[0]] - mesh.positions[e[1]]).norm();
+      mean_edge /= std::max<size_t>(1, topology.edges.size());
+      progress.update(0.6, "global regularization");
+      RegularizeOptions ro;
+      ro.radius_mm = r;
+      ro.crossing_tol_mm = std::max(mean_edge, 1e-6);
+      const RegularizeResult reg =
+          args.regularize == "on" ? regularize_traces(mesh, topology, sampling, ro, &geodesic) : RegularizeResult{};
       const auto t1 = std::chrono::steady_clock::now();
       progress.update(0.7, "splits and slice graph");
       FieldStructureOptions fo;
@@ -164,9 +177,6 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       fo.graph.sinks.seed = args.seed;
       for (int id : args.sinks) fo.sinks.push_back(id - 1);
       for (int id : args.splits) fo.splits.push_back(id - 1);
-      double mean_edge = 0.0;
-      for (const auto& e : topology.edges) mean_edge += (mesh.positions[e[0]] - mesh.positions[e[1]]).norm();
-      mean_edge /= std::max<size_t>(1, topology.edges.size());
       FieldStructure fs = build_field_structure(mesh, topology, sampling, fo, 2.0 * mean_edge);
       const auto t2 = std::chrono::steady_clock::now();
       if (fs.order.empty()) throw InfeasibleError(args.mesh + ": the slice graph has a cycle: no assembly order exists");
@@ -176,6 +186,10 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       const auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
       method_stats = {{"candidates", sampling.candidates},
                       {"traces", sampling.traces.size()},
+                      {"regularization_moves", reg.moves},
+                      {"regularization_refused", reg.refused},
+                      {"intersection_spacing_cv_before", reg.spacing_cv_before},
+                      {"intersection_spacing_cv_after", reg.spacing_cv_after},
                       {"perfect_fits_before", fs.perfect_fits_before},
                       {"perfect_fits_after", fs.perfect_fits_after},
                       {"divergence_over_45_before", fs.over_45_before},
@@ -212,7 +226,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   InsertionPlan plan;
   {
     auto stage = report.stage("insertions", &progress);
-    plan = args.method == "field" ? plan_insertions_reordering(structure, order, thickness)
+    plan = args.method == "field" ? plan_insertions_reordering(structure, order, thickness, 4)
                                   : plan_insertions(structure, order, thickness, false);
   }
   std::vector<int> step_of(n_pieces, 0);
@@ -458,6 +472,9 @@ void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& act
       ->check(CLI::IsMember({"field", "waffle"}))
       ->capture_default_str();
   cmd->add_option("--repair", args->repair, "auto: repair broken input; off: refuse it")->capture_default_str();
+  cmd->add_option("--regularize", args->regularize, "Global regularization of the traces (thesis §3.4.5)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->add_option("--field", args->field, "Cross-field file (as written by `fabkit field`) instead of computing one");
   cmd->add_option("--sink", args->sinks, "Slices (numbers as in assembly.json \"slice\") that must be sinks")
       ->delimiter(',');

@@ -7,6 +7,7 @@ add_library(fabkit_joinery STATIC
   slices.cpp
   traces.cpp
   sampling.cpp
+  regularize.cpp
   slice_graph.cpp
   insertion.cpp
   isoperimetric.cpp

@@ -68,12 +68,14 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
         rank.push_back({worst, e});
       }
       std::stable_sort(rank.begin(), rank.end());
+      // The three least divergent joint lines, both senses; then slides turned within the plane
+      // by up to 30° from the best two (the slits widen by the sweep, Fig. 3.6): a ribbon that
+      // curves back across its joint line may pass that way. At most 14 sweeps per piece.
+      if (rank.size() > 3) rank.resize(3);
       for (const auto& [w, e] : rank)
         for (double sign : {1.0, -1.0}) candidates.push_back(sign * s.joints[e].direction.normalized());
-      // Then slides turned within the plane by up to 30° from those (the slits widen by the
-      // sweep, Fig. 3.6): a ribbon that curves back across its joint line may pass that way.
       const Vec3 n = s.slices[p].plane.normal().normalized();
-      const size_t straight = candidates.size();
+      const size_t straight = 2;
       for (double deg : {15.0, -15.0, 30.0, -30.0})
         for (size_t c = 0; c < straight; ++c) {
           const double t = deg * 3.14159265358979323846 / 180.0;

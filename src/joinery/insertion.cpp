@@ -328,8 +328,32 @@ double pair_overlap(const MovingPiece& p, const Prepared& pp, const MovingPiece&
     footprint = crossing_footprint(p, pp, q, pq, thickness_mm, sweep);
   }
   if (footprint.empty()) return 0.0;
-  const double area = signed_area(polygon_intersection(pp.shrunk, footprint));
-  return area > std::max(tolerance_mm * tolerance_mm, 1e-6) ? area : 0.0;
+  // The footprint is a set of overlapping convex hulls: a collision is any hull meeting the
+  // material by more than the threshold. With many hulls, testing them one by one (bounding box
+  // first) avoids a union of many overlapping hulls, which dominated the cost; the area reported
+  // is then the largest single-hull overlap (a lower bound of the total).
+  const double min_area = std::max(tolerance_mm * tolerance_mm, 1e-6);
+  if (footprint.size() <= 16) {  // few hulls: the exact overlap area
+    const double area = signed_area(polygon_intersection(pp.shrunk, footprint));
+    return area > min_area ? area : 0.0;
+  }
+  Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
+  for (const Polygon2& ring : pp.shrunk)
+    for (const Vec2& v : ring) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+  double best = 0.0;
+  for (const Polygon2& hull : footprint) {
+    Vec2 hlo = Vec2::Constant(1e300), hhi = Vec2::Constant(-1e300);
+    for (const Vec2& v : hull) {
+      hlo = hlo.cwiseMin(v);
+      hhi = hhi.cwiseMax(v);
+    }
+    if ((hhi.array() < lo.array()).any() || (hlo.array() > hi.array()).any()) continue;
+    best = std::max(best, signed_area(polygon_intersection(pp.shrunk, {hull})));
+  }
+  return best > min_area ? best : 0.0;
 }
 
 }  // namespace
