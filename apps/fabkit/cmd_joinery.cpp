@@ -46,6 +46,9 @@ struct JoineryArgs {
   // Global regularization (§3.4.5): off by default — on hand it evens the intersection spacing
   // (CV 0.39 → 0.35) but the structure built from the moved traces came out worse (issue 4 note).
   std::string regularize = "off";
+  // Also accept slices locked in triangles / four-cycles (§3.4.3): more slices, but on hand more
+  // of them end over 45° of divergence (issue 4 note), so off by default.
+  bool rigid = false;
   std::vector<int> sinks, splits;    // 1-based slice numbers (assembly.json "slice")
 };
 
@@ -156,6 +159,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       so.delta_rad = args.delta_deg * 3.14159265358979323846 / 180.0;
       so.trace.max_plane_distance_mm = 0.01 * diagonal;
       so.face_stride = std::max(1, mesh.num_faces() / 3000);
+      so.rigid_substructures = args.rigid;
       progress.update(0.3, "sampling");
       const auto t0 = std::chrono::steady_clock::now();
       Sampling sampling = sample_traces(mesh, topology, directions, geodesic, so);
@@ -186,6 +190,9 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       const auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
       method_stats = {{"candidates", sampling.candidates},
                       {"traces", sampling.traces.size()},
+                      {"stable_by_perfect_fit", sampling.stable_by_fit},
+                      {"stable_by_triangle", sampling.stable_by_triangle},
+                      {"stable_by_four_cycle", sampling.stable_by_four_cycle},
                       {"regularization_moves", reg.moves},
                       {"regularization_refused", reg.refused},
                       {"intersection_spacing_cv_before", reg.spacing_cv_before},
@@ -475,6 +482,8 @@ void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& act
   cmd->add_option("--regularize", args->regularize, "Global regularization of the traces (thesis §3.4.5)")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  cmd->add_flag("--rigid-substructures", args->rigid,
+               "Also accept slices locked in triangles or four-cycles of non-parallel joints (thesis §3.4.3)");
   cmd->add_option("--field", args->field, "Cross-field file (as written by `fabkit field`) instead of computing one");
   cmd->add_option("--sink", args->sinks, "Slices (numbers as in assembly.json \"slice\") that must be sinks")
       ->delimiter(',');

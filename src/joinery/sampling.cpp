@@ -1,6 +1,7 @@
 #include "joinery/sampling.h"
 
 #include <algorithm>
+#include <set>
 #include <cmath>
 #include <unordered_map>
 
@@ -140,6 +141,7 @@ Sampling sample_traces(const Mesh& mesh, const Topology& topology, const std::ve
   };
 
   std::vector<char> used(candidates.size(), 0);
+  std::vector<std::set<int>> adjacency(1);  // placed traces that cross
   used[0] = 1;
   place(std::move(candidates[0]), {});
   const double fit = kPi / 2 - options.delta_rad;
@@ -158,6 +160,43 @@ Sampling sample_traces(const Mesh& mesh, const Topology& topology, const std::ve
           stable = stable || angle >= fit;
         }
       }
+      // Or locked in a rigid substructure (§3.3.1, §3.4.3): a triangle t–j–k of placed slices
+      // that meet each other, or a four-cycle t–j–l–k, with pairwise non-parallel intersection
+      // lines (a non-orthogonal slit is a hinge; three or four hinges in general position lock).
+      int how = stable ? 1 : 0;
+      if (!stable && options.rigid_substructures) {
+        std::vector<int> met;
+        for (const auto& m : meets) met.push_back(m.b);
+        std::sort(met.begin(), met.end());
+        met.erase(std::unique(met.begin(), met.end()), met.end());
+        const auto line = [&](int a, int b) {
+          return Vec3(s.traces[a].plane.normal().cross(s.traces[b].plane.normal()));
+        };
+        const auto line_t = [&](int j) { return Vec3(t.plane.normal().cross(s.traces[j].plane.normal())); };
+        const auto apart = [&](const std::vector<Vec3>& lines) {
+          for (size_t x = 0; x < lines.size(); ++x)
+            for (size_t y = x + 1; y < lines.size(); ++y) {
+              const double c = std::abs(lines[x].normalized().dot(lines[y].normalized()));
+              if (std::acos(std::min(1.0, c)) < options.delta_rad) return false;
+            }
+          return true;
+        };
+        for (size_t x = 0; x < met.size() && !stable; ++x)
+          for (size_t y = x + 1; y < met.size() && !stable; ++y) {
+            const int j = met[x], k = met[y];
+            if (adjacency[j].count(k) && apart({line_t(j), line_t(k), line(j, k)})) {
+              stable = true;
+              how = 2;
+            }
+            for (int l : adjacency[j]) {
+              if (stable || l == k || !adjacency[k].count(l)) continue;
+              if (apart({line_t(j), line(j, l), line(l, k), line_t(k)})) {
+                stable = true;
+                how = 3;
+              }
+            }
+          }
+      }
       if (!stable) continue;
       // Distribution: new intersections farther than r from the old ones and from each other.
       bool ok = true;
@@ -175,6 +214,12 @@ Sampling sample_traces(const Mesh& mesh, const Topology& topology, const std::ve
       }
       if (!ok) continue;
       used[c] = 1;
+      for (const auto& m : meets) {
+        adjacency[m.b].insert(static_cast<int>(s.traces.size()));
+      }
+      adjacency.emplace_back();
+      for (const auto& m : meets) adjacency.back().insert(m.b);
+      (how == 1 ? s.stable_by_fit : how == 2 ? s.stable_by_triangle : s.stable_by_four_cycle)++;
       place(Trace(t), meets);
       added = true;
     }

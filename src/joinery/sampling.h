@@ -2,7 +2,8 @@
 // distribution constraints (intersections more than r apart; traces more than r apart except near
 // their intersections; distances geodesic on the surface) and the stability constraint (a slice
 // is stable if it is the first, or meets a stable slice in a perfect fit: plane angle within
-// [π/2 − δ, π/2 + δ]). Candidates are two traces per face (every `face_stride`-th face), longest
+// [π/2 − δ, π/2 + δ], or is locked in a triangle or four-cycle of slices whose intersection lines
+// are pairwise non-parallel, by more than δ). Candidates are two traces per face (every `face_stride`-th face), longest
 // first; each pass adds every candidate that is valid at its turn, until a pass adds none.
 #pragma once
 
@@ -19,6 +20,8 @@ struct SamplingOptions {
   TraceOptions trace;                              //!< tracing of the candidates
   int face_stride = 1;                             //!< candidates from every k-th face
   int max_slices = 400;
+  //! Also stable: locked in a triangle or four-cycle of non-parallel intersections (§3.4.3).
+  bool rigid_substructures = false;
 };
 
 struct TraceIntersection {
@@ -31,6 +34,8 @@ struct Sampling {
   std::vector<Trace> traces;  //!< selected, in the order they were placed
   std::vector<TraceIntersection> intersections;
   int candidates = 0;
+  //! How the traces after the first were stable (§3.4.3): perfect fit, triangle, four-cycle.
+  int stable_by_fit = 0, stable_by_triangle = 0, stable_by_four_cycle = 0;
 };
 
 //! Points where trace a's curve crosses trace b's (a's curve crossing b's plane within `tol` mm

@@ -102,5 +102,55 @@ TEST(Sampling, HandAtFivePercentOfTheDiagonal) {
   check_constraints(mesh, s, o.radius_mm, o.delta_rad);
 }
 
+TEST(Sampling, RigidSubstructuresAlsoCountAsStable) {
+  // §3.4.3: a slice is also stable when locked in a triangle or a four-cycle of slices whose
+  // intersection lines are pairwise non-parallel. Checked from the placed traces alone.
+  const Mesh mesh = testing::load_model_scaled("hand", 400.0);
+  Vec3 lo = mesh.positions[0], hi = lo;
+  for (const Vec3& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double diagonal = (hi - lo).norm();
+  const Topology topo = build_topology(mesh);
+  const CrossField field = compute_cross_field(mesh, topo);
+  const HeatGeodesicSolver geo(mesh);
+  SamplingOptions o;
+  o.radius_mm = 0.05 * diagonal;
+  o.trace.max_plane_distance_mm = 0.01 * diagonal;
+  o.face_stride = std::max(1, mesh.num_faces() / 3000);
+  const Sampling plain = sample_traces(mesh, topo, field.directions, geo, o);
+  o.rigid_substructures = true;
+  const Sampling s = sample_traces(mesh, topo, field.directions, geo, o);
+  std::printf("hand: %zu traces with perfect fits only, %zu with rigid substructures (%d fit, %d triangle, %d four-cycle)\n",
+              plain.traces.size(), s.traces.size(), s.stable_by_fit, s.stable_by_triangle, s.stable_by_four_cycle);
+  EXPECT_EQ(s.stable_by_fit + s.stable_by_triangle + s.stable_by_four_cycle, static_cast<int>(s.traces.size()) - 1);
+  EXPECT_GE(s.traces.size(), plain.traces.size());
+  const int n = static_cast<int>(s.traces.size());
+  std::vector<std::vector<char>> meets(n, std::vector<char>(n, 0));
+  for (const auto& m : s.intersections) meets[m.a][m.b] = meets[m.b][m.a] = 1;
+  const auto normal = [&](int i) { return s.traces[i].plane.normal(); };
+  const auto line = [&](int i, int j) { return Vec3(normal(i).cross(normal(j)).normalized()); };
+  const auto apart = [&](const std::vector<Vec3>& lines) {
+    for (size_t x = 0; x < lines.size(); ++x)
+      for (size_t y = x + 1; y < lines.size(); ++y)
+        if (std::acos(std::min(1.0, std::abs(lines[x].dot(lines[y])))) < o.delta_rad) return false;
+    return true;
+  };
+  for (int t = 1; t < n; ++t) {
+    bool stable = false;
+    for (int j = 0; j < t && !stable; ++j)
+      stable = meets[t][j] && std::acos(std::min(1.0, std::abs(normal(t).dot(normal(j))))) >= kPi / 2 - o.delta_rad - 1e-9;
+    for (int j = 0; j < t && !stable; ++j)
+      for (int k = j + 1; k < t && !stable; ++k) {
+        if (!meets[t][j] || !meets[t][k]) continue;
+        stable = meets[j][k] && apart({line(t, j), line(t, k), line(j, k)});
+        for (int l = 0; l < t && !stable; ++l)
+          stable = l != j && l != k && meets[j][l] && meets[k][l] && apart({line(t, j), line(j, l), line(l, k), line(k, t)});
+      }
+    EXPECT_TRUE(stable) << "trace " << t;
+  }
+}
+
 }  // namespace
 }  // namespace fabkit::joinery
