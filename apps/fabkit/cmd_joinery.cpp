@@ -202,6 +202,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
                       {"divergence_over_45_before", fs.over_45_before},
                       {"divergence_over_45_after", fs.over_45_after},
                       {"improper_intersections_removed", fs.improper_removed},
+                      {"oblique_crossings_removed", fs.oblique_removed},
                       {"double_intersections_removed", fs.double_removed},
                       {"improper_intersections_left", fs.improper_left},
                       {"double_intersections_left", fs.double_left},

@@ -324,6 +324,20 @@ FieldStructure build_field_structure(const Mesh& mesh, const Topology& topology,
   }
   out.improper_removed = static_cast<int>(improper.size());
   if (!improper.empty()) finder(slices.slices, slices.joints, nullptr);
+  // Very oblique crossings (beyond the thesis): below min_joint_angle the slit a plate needs
+  // grows as τ(1 + cos α)/sin α (11 mm at 30° for 3 mm sheet) and cuts narrow ribbons apart,
+  // for a weak grip. Such crossings are split away from the later-placed slice (the earlier one
+  // was sampled first: longer, and the later was accepted as stable against the earlier ones).
+  if (options.min_joint_angle_rad > 0) {
+    bool any = false;
+    for (const Joint& j : slices.joints)
+      if (j.angle_rad < options.min_joint_angle_rad) {
+        carve(slices.slices[std::max(j.a, j.b)], j.start, j.end, slit_width(j.angle_rad, tau));
+        ++out.oblique_removed;
+        any = true;
+      }
+    if (any) finder(slices.slices, slices.joints, nullptr);
+  }
 
   // Sinks of the slice graph (§3.5.1), chosen on the slices before the splits so the double
   // intersections can spare them (§3.5.5).

@@ -27,6 +27,8 @@ struct FieldStructureOptions {
   double perfect_fit_min_h_ratio = 0.5;
   //! Width of the cut that separates a ribbon between two of its joints (mm; 0: τ).
   double cut_gap_mm = 0.0;
+  //! Crossings of planes meeting at less than this are split away instead of jointed (0: none).
+  double min_joint_angle_rad = 35.0 * 3.14159265358979323846 / 180;
 };
 
 struct FieldStructure {
@@ -40,6 +42,7 @@ struct FieldStructure {
   //! removal (§3.6); empty if the graph has a cycle.
   std::vector<int> order;
   int improper_removed = 0;  //!< segments not touching the surface, split away (§3.5.4)
+  int oblique_removed = 0;   //!< crossings below min_joint_angle_rad, split away
   int double_removed = 0;    //!< extra segments between the same two slices, split away (§3.5.5)
   int double_left = 0;
   int improper_left = 0;
