@@ -1,5 +1,7 @@
 #include "core/polygon2.h"
 
+#include <algorithm>
+
 #include <polyclipping/clipper.hpp>
 
 #include <cmath>
@@ -144,6 +146,25 @@ Polygons2 clean_polygons(const Polygons2& polys, double tolerance_mm) {
   cl::Paths paths = to_clipper(polys);
   cl::CleanPolygons(paths, tolerance_mm * kClipperUnitsPerMm);
   return from_clipper(paths);
+}
+
+Polygon2 convex_hull(std::vector<Vec2> pts) {
+  const auto cross = [](const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); };
+  std::sort(pts.begin(), pts.end(),
+            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (pts.size() < 3) return pts;
+  Polygon2 h(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return h;
 }
 
 }  // namespace fabkit

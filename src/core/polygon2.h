@@ -69,6 +69,10 @@ Polygons2 offset_polyline(const Polygon2& path, bool closed, double delta_mm, co
 
 //! Signed area (mm²) of one ring by the shoelace formula: positive when counter-clockwise.
 double signed_area(const Polygon2& poly);
+
+//! Convex hull (Andrew's monotone chain): counter-clockwise, no repeated end point, collinear
+//! points dropped; fewer than 3 points are returned as given (sorted).
+Polygon2 convex_hull(std::vector<Vec2> points);
 //! Sum of signed areas: the covered area of a well-formed set (holes count negatively).
 double signed_area(const Polygons2& polys);
 

@@ -83,21 +83,25 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
         }
     }
     const std::vector<Joint> original = s.joints;
+    // p slides along d: its joints point along d (their slits in p open ahead of it).
+    const auto orient = [&](const Vec3& d) {
+      for (int e : out) {
+        Joint& j = s.joints[e];
+        j = original[e];
+        if (j.direction.dot(d) < 0) {
+          j.direction = -j.direction;
+          std::swap(j.start, j.end);
+        }
+      }
+      s.slices[p].insertion = d;
+    };
     bool ok = false;
     std::vector<Collision> first_hits;
     Vec3 first_choice = Vec3::Zero();
     for (size_t c = 0; c < candidates.size() && !ok; ++c) {
       const Vec3 d = candidates[c];
       if (choose) {
-        for (int e : out) {
-          Joint& j = s.joints[e];
-          j = original[e];
-          if (j.direction.dot(d) < 0) {
-            j.direction = -j.direction;
-            std::swap(j.start, j.end);
-          }
-        }
-        s.slices[p].insertion = d;
+        orient(d);
       }
       for (int e : out) known[e] = 1;
       MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), s.slices[p].insertion};
@@ -121,15 +125,7 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       // Fix by cutting a clearance (beyond the thesis' Fig. 3.6 widening): along the least
       // divergent slide, cut out of the piece everything the standing plates it hits sweep
       // through; kept if the piece stays one part, keeps every joint and then slides free.
-      for (int e : out) {
-        Joint& j = s.joints[e];
-        j = original[e];
-        if (j.direction.dot(first_choice) < 0) {
-          j.direction = -j.direction;
-          std::swap(j.start, j.end);
-        }
-      }
-      s.slices[p].insertion = first_choice;
+      orient(first_choice);
       MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), first_choice};
       moving.travel_mm = slide_length(s, p, out, thickness_mm);
       Polygons2 clearance;
@@ -157,15 +153,7 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       // Keep the least divergent choice and report it.
       ++plan.blocked;
       if (choose) {
-        for (int e : out) {
-          Joint& j = s.joints[e];
-          j = original[e];
-          if (j.direction.dot(first_choice) < 0) {
-            j.direction = -j.direction;
-            std::swap(j.start, j.end);
-          }
-        }
-        s.slices[p].insertion = first_choice;
+        orient(first_choice);
       }
       plan.collisions.insert(plan.collisions.end(), first_hits.begin(), first_hits.end());
     }

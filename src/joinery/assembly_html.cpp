@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "joinery/svg_text.h"
 
 namespace fabkit::joinery {
 
@@ -19,48 +20,9 @@ constexpr double kMinArrowPx = 8;      // shorter projected arrows become a circ
 constexpr double kLabelOffsetPx = 14;  // current piece's name: this far beyond the arrow tip
 constexpr const char* kArrowColor = "#c00000";
 
-// Fixed-point with `digits` decimals, trailing zeros dropped ("12.5", "3", never "-0").
-std::string num(double v, int digits = 1) {
-  if (std::abs(v) < 0.5 * std::pow(10.0, -digits)) v = 0.0;
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, digits);
-  std::string s(buf, res.ptr);
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  return s;
-}
 
-// Text for XML content and attribute values (HTML and SVG alike).
-std::string escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        // Control characters other than tab and newline are not allowed in XML 1.0.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n')
-          out += ' ';
-        else
-          out += c;
-    }
-  return out;
-}
+std::string num(double v, int digits = 1) { return format_fixed(v, digits); }
+std::string escape(const std::string& text) { return xml_escape(text); }
 
 // "#rrggbb" of a colour (clamped to [0, 1]) mixed with `white` parts of white, then times `shade`.
 std::string hex(const std::array<float, 3>& color, double white = 0.0, double shade = 1.0) {

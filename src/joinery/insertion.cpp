@@ -50,26 +50,6 @@ namespace {
 
 constexpr double kParallelSin = 1e-6;
 
-double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-// Andrew's monotone chain; counter-clockwise, no repeated end point, collinear points dropped.
-Polygon2 convex_hull(std::vector<Vec2> pts) {
-  std::sort(pts.begin(), pts.end(),
-            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (pts.size() < 3) return pts;
-  Polygon2 h(2 * pts.size());
-  size_t k = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross2(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
-    h[k++] = pts[i];
-  }
-  for (size_t i = pts.size() - 1, lower = k + 1; i-- > 0;) {
-    while (k >= lower && cross2(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
-    h[k++] = pts[i];
-  }
-  h.resize(k - 1);
-  return h;
-}
 
 // Cuts a well-formed region into trapezoids with two sides parallel to y, between consecutive
 // vertex abscissae: each is {a0, b0, b1, a1}: lower edge a0 (x0) → b0 (x1), upper edge a1 → b1.

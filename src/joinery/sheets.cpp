@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/output.h"
+#include "joinery/svg_text.h"
 
 namespace fabkit::joinery {
 
@@ -21,18 +22,7 @@ constexpr double kFitToleranceMm = 1e-9;  // a part exactly as wide as the usabl
 constexpr double kRasterArcToleranceMm = 0.01;
 constexpr double kAutoGridDivisions = 1500;  // automatic raster: longest sheet side / this
 
-// Fixed-point with `digits` decimals, trailing zeros dropped ("12.5", "3", never "-0").
-std::string num(double v, int digits = 4) {
-  if (std::abs(v) < 0.5 * std::pow(10.0, -digits)) v = 0.0;
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, digits);
-  std::string s(buf, res.ptr);
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  return s;
-}
+std::string num(double v, int digits = 4) { return format_fixed(v, digits); }
 
 Vec2 rotated(const Vec2& p, double c, double s) { return Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y()); }
 
