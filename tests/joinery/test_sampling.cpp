@@ -79,22 +79,35 @@ TEST(Sampling, SphereTracesAreSpreadStableAndConnected) {
   check_constraints(mesh, s, o.radius_mm, o.delta_rad);
 }
 
-TEST(Sampling, HandAtFivePercentOfTheDiagonal) {
-  const Mesh mesh = testing::load_model_scaled("hand", 400.0);
-  Vec3 lo = mesh.positions[0], hi = lo;
-  for (const Vec3& p : mesh.positions) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+// hand at 400 mm with its cross-field and the CLI's default sampling options (r = 5 % of the
+// bounding-box diagonal).
+struct HandSetup {
+  Mesh mesh = testing::load_model_scaled("hand", 400.0);
+  Topology topo = build_topology(mesh);
+  CrossField field = compute_cross_field(mesh, topo);
+  SamplingOptions options() const {
+    Vec3 lo = mesh.positions[0], hi = lo;
+    for (const Vec3& p : mesh.positions) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const double diagonal = (hi - lo).norm();
+    SamplingOptions o;
+    o.radius_mm = 0.05 * diagonal;
+    o.trace.max_plane_distance_mm = 0.01 * diagonal;
+    o.face_stride = std::max(1, mesh.num_faces() / 3000);
+    return o;
   }
-  const double diagonal = (hi - lo).norm();
-  const Topology topo = build_topology(mesh);
-  const CrossField field = compute_cross_field(mesh, topo);
+};
+
+TEST(Sampling, HandAtFivePercentOfTheDiagonal) {
+  const HandSetup h;
+  const Mesh& mesh = h.mesh;
   const auto t0 = std::chrono::steady_clock::now();
   const HeatGeodesicSolver geo(mesh);
-  SamplingOptions o;
-  o.radius_mm = 0.05 * diagonal;
-  o.trace.max_plane_distance_mm = 0.01 * diagonal;
-  o.face_stride = std::max(1, mesh.num_faces() / 3000);
+  const SamplingOptions o = h.options();
+  const auto& topo = h.topo;
+  const auto& field = h.field;
   const Sampling s = sample_traces(mesh, topo, field.directions, geo, o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("hand: %d faces, %d candidates, %zu traces, %zu intersections in %.2f s\n", mesh.num_faces(),
@@ -105,20 +118,12 @@ TEST(Sampling, HandAtFivePercentOfTheDiagonal) {
 TEST(Sampling, RigidSubstructuresAlsoCountAsStable) {
   // §3.4.3: a slice is also stable when locked in a triangle or a four-cycle of slices whose
   // intersection lines are pairwise non-parallel. Checked from the placed traces alone.
-  const Mesh mesh = testing::load_model_scaled("hand", 400.0);
-  Vec3 lo = mesh.positions[0], hi = lo;
-  for (const Vec3& p : mesh.positions) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double diagonal = (hi - lo).norm();
-  const Topology topo = build_topology(mesh);
-  const CrossField field = compute_cross_field(mesh, topo);
+  const HandSetup h;
+  const Mesh& mesh = h.mesh;
   const HeatGeodesicSolver geo(mesh);
-  SamplingOptions o;
-  o.radius_mm = 0.05 * diagonal;
-  o.trace.max_plane_distance_mm = 0.01 * diagonal;
-  o.face_stride = std::max(1, mesh.num_faces() / 3000);
+  SamplingOptions o = h.options();
+  const auto& topo = h.topo;
+  const auto& field = h.field;
   const Sampling plain = sample_traces(mesh, topo, field.directions, geo, o);
   o.rigid_substructures = true;
   const Sampling s = sample_traces(mesh, topo, field.directions, geo, o);
