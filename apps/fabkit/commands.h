@@ -26,6 +26,7 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Action& action
 void add_field_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& action);
+void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& action);
 
 //! Checks an option value like "400mm" and returns millimetres (InputError otherwise).
 double length_option(const std::string& text, const std::string& name);

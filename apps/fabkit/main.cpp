@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   cli::add_field_command(app, global, action);
   cli::add_texture_command(app, global, action);
   cli::add_joinery_command(app, global, action);
+  cli::add_flexmold_command(app, global, action);
   cli::add_demo_command(app, global, action);
   try {
     app.parse(argc, argv);

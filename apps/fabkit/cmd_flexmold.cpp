@@ -1,0 +1,276 @@
+// `fabkit flexmold MESH -o OUT`: a closed mesh becomes a one-piece flexible mold to 3D-print in
+// TPU (thesis chapter 4): a uniform simulation mesh, an initial patch layout (VSA or geodesic
+// Voronoi) merged by normals (π/16), the greedy removal of cut polylines scored by simulated
+// extraction (§4.2.1), the solid shell with V-shaped cuts, air vents and a pour hole in casting
+// orientation (§4.3), and the outputs: mold.stl, mold.3mf, cuts.obj, preview.glb, report.json.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "commands.h"
+#include "core/error.h"
+#include "core/io/mesh_io.h"
+#include "core/output.h"
+#include "core/repair.h"
+#include "core/spatial.h"
+#include "core/units.h"
+#include "core/validate.h"
+#include "flexmold/cut_optimizer.h"
+#include "flexmold/mold_solid.h"
+#include "flexmold/patches.h"
+#include "flexmold/remesh.h"
+#include "flexmold/shell_sim.h"
+
+namespace fabkit::cli {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct FlexmoldArgs {
+  std::string mesh;
+  std::string out;
+  std::string size = "100mm";
+  std::string thickness = "2.5mm";
+  std::string gap = "0.3mm";
+  // The largest principal stretch the TPU shell may suffer while it is peeled off. TPU of Shore
+  // 85–95A (the SLS/FDM flexible filaments) breaks at 400–600 % elongation, but its permanent set
+  // grows quickly beyond ~100 %; the simulated value is a per-triangle peak over the whole
+  // extraction, so 1.5 (50 %) leaves a wide margin to damage while still letting one-piece
+  // molds open around bunny-like shapes.
+  double max_stretch = 1.5;
+  std::string patches = "voronoi";
+  int patch_count = 0;  // 0: from the surface area
+  double shaking_angle_deg = 10.0;
+  unsigned seed = 1;
+  std::string repair = "auto";
+};
+
+Eigen::Vector3f heat(double t) {  // 0 → blue, 0.5 → green, 1 → red
+  t = std::clamp(t, 0.0, 1.0);
+  return {static_cast<float>(std::clamp(2 * t - 0.5, 0.0, 1.0)), static_cast<float>(1 - std::abs(2 * t - 1)),
+          static_cast<float>(std::clamp(1.5 - 2 * t, 0.0, 1.0))};
+}
+
+int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
+  using namespace flexmold;
+  Report report("flexmold", global.argc, global.argv);
+  Progress progress(global.quiet);
+  OutputDir dir(args.out);
+  const double thickness = length_option(args.thickness, "--thickness");
+  const double gap = length_option(args.gap, "--gap");
+  if (!(thickness >= 0.8 && thickness <= 20.0))
+    throw InputError("--thickness: " + args.thickness + " is outside [0.8mm, 20mm] (a printable, peelable shell)");
+  if (!(gap >= 0.05 && gap < thickness)) throw InputError("--gap: must lie in [0.05mm, thickness)");
+  if (!(args.max_stretch > 1.0 && args.max_stretch <= 5.0)) throw InputError("--max-stretch: must lie in (1, 5]");
+  if (!(args.shaking_angle_deg >= 0 && args.shaking_angle_deg < 90)) throw InputError("--shaking-angle: must lie in [0, 90)");
+  if (args.patch_count < 0 || args.patch_count > 2000) throw InputError("--patch-count: must lie in [0, 2000]");
+  const RepairMode mode = parse_repair_mode(args.repair);
+  for (const auto& [k, v] : std::initializer_list<std::pair<const char*, Json>>{
+           {"size", args.size}, {"thickness_mm", thickness}, {"gap_mm", gap}, {"max_stretch", args.max_stretch},
+           {"patches", args.patches}, {"shaking_angle_deg", args.shaking_angle_deg}, {"seed", args.seed},
+           {"repair", args.repair}})
+    report.parameters()[k] = v;
+
+  const Mesh input = read_input(args.mesh, args.size, report, progress);
+  Mesh object;
+  RepairSummary repair;
+  {
+    auto stage = report.stage("validate", &progress);
+    RepairOptions options;
+    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
+    object = prepare_input(input, args.mesh, mode, &repair, options);
+    InfoOptions info_options;
+    info_options.self_intersections = false;
+    const MeshInfo info = mesh_info(object, info_options);
+    if (info.components != 1)
+      throw InputError(args.mesh + ": " + std::to_string(info.components) +
+                       " separate components; a one-piece mold needs one closed surface (split the model first)");
+  }
+  report.results()["repair"] = to_json(repair);
+  Vec3 lo = object.positions[0], hi = lo;
+  for (const Vec3& p : object.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double diagonal = (hi - lo).norm();
+
+  // Simulation mesh and initial patches.
+  Mesh sim;
+  PatchLayout initial;
+  int initial_patches = 0;
+  {
+    auto stage = report.stage("patches", &progress);
+    progress.update(0.0, "simulation mesh");
+    sim = remesh_uniform(object, diagonal / 60.0);
+    const Topology topology = build_topology(sim);
+    double area = 0.0;
+    for (const Tri& f : sim.faces)
+      area += 0.5 * (sim.positions[f[1]] - sim.positions[f[0]]).cross(sim.positions[f[2]] - sim.positions[f[0]]).norm();
+    // About one patch per disk of radius D/14 (thesis Table 4.1: bunny 138 patches).
+    const int count = args.patch_count > 0
+                          ? args.patch_count
+                          : std::clamp(static_cast<int>(std::lround(area / (kPi * std::pow(diagonal / 14.0, 2)))), 8, 200);
+    progress.update(0.3, "initial patches");
+    if (args.patches == "vsa") {
+      VsaOptions o;
+      o.proxies = count;
+      o.seed = args.seed;
+      initial = vsa_patches(sim, o);
+    } else {
+      VoronoiOptions o;
+      o.patches = count;
+      o.seed = args.seed;
+      initial = voronoi_patches(sim, o);
+    }
+    initial_patches = initial.patches;
+    initial = merge_by_normals(sim, topology, initial, kPi / 16);
+  }
+  report.results()["simulation_mesh"] = {{"vertices", sim.num_vertices()}, {"faces", sim.num_faces()},
+                                         {"target_edge_mm", diagonal / 60.0}};
+
+  // Greedy cut removal by simulated extraction.
+  const Topology topology = build_topology(sim);
+  const CastObject cast(sim);
+  CutOptimizerResult best;
+  CutLayout cuts;
+  {
+    auto stage = report.stage("cuts", &progress);
+    CutOptimizerOptions o;
+    o.max_stretch = args.max_stretch;
+    o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
+    best = optimize_cuts(cast, sim, topology, initial, o);
+    if (!best.initial_feasible)
+      throw InfeasibleError(args.mesh + ": even the initial patches cannot be peeled off under --max-stretch " +
+                            std::to_string(args.max_stretch) + " (smallest max stretch reached " +
+                            std::to_string(best.initial_worst_stretch) + ")");
+    cuts = best.cuts;
+  }
+
+  // Cut polylines on the object's surface (the sim mesh lies on it up to the remesh error:
+  // project back).
+  std::vector<std::vector<Vec3>> cut_lines;
+  double cut_length_mm = 0.0;
+  {
+    const SpatialIndex index(object);
+    for (size_t k = 0; k < cuts.polylines.size(); ++k) {
+      if (!best.kept[k]) continue;
+      std::vector<Vec3> line;
+      for (int v : cuts.polylines[k].vertices) line.push_back(index.closest_point(sim.positions[v]).point);
+      cut_length_mm += cuts.polylines[k].length_mm;
+      cut_lines.push_back(std::move(line));
+    }
+  }
+
+  MoldSolid mold;
+  {
+    auto stage = report.stage("mold", &progress);
+    MoldOptions o;
+    o.thickness_mm = thickness;
+    o.cut_gap_mm = gap;
+    o.vents.shaking_angle_deg = args.shaking_angle_deg;
+    mold = build_mold_solid(object, cut_lines, o);
+  }
+
+  {
+    auto stage = report.stage("write", &progress);
+    const Mesh casting = mold.solid_in_casting_orientation();
+    write_mesh(casting, dir.file("mold.stl"));
+    write_3mf(casting, dir.file("mold.3mf"));
+    // cuts.obj: the kept cut polylines (on the object, casting orientation), as OBJ lines.
+    {
+      std::string text = "# fabkit flexmold cut polylines (mm, casting orientation)\n";
+      int base = 1;
+      for (const auto& line : cut_lines) {
+        for (const Vec3& p : line) {
+          const Vec3 q = mold.casting_rotation * p;
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "v %.6f %.6f %.6f\n", q.x(), q.y(), q.z());
+          text += buf;
+        }
+        text += "l";
+        for (size_t i = 0; i < line.size(); ++i) text += " " + std::to_string(base + static_cast<int>(i));
+        text += "\n";
+        base += static_cast<int>(line.size());
+      }
+      std::FILE* f = std::fopen(dir.file("cuts.obj").c_str(), "wb");
+      if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0)
+        throw InputError(dir.file("cuts.obj") + ": cannot write");
+    }
+    // preview.glb: the simulation surface coloured by final piece, a copy as the stretch heat map
+    // (blue 1 → red at --max-stretch), the cut lines, and the mold shell.
+    GlbScene scene;
+    GlbScene::Part pieces{sim, {}, {}, {0.8f, 0.8f, 0.8f}, "pieces"};
+    for (int f = 0; f < sim.num_faces(); ++f) {
+      const float hue = static_cast<float>(best.pieces.face_patch[f] % 12) / 12.0f;
+      pieces.face_colors.push_back({0.5f + 0.5f * std::cos(6.2832f * hue), 0.5f + 0.5f * std::cos(6.2832f * (hue + 0.33f)),
+                                    0.5f + 0.5f * std::cos(6.2832f * (hue + 0.67f))});
+    }
+    scene.parts.push_back(std::move(pieces));
+    Mesh shifted = sim;
+    for (Vec3& p : shifted.positions) p.x() += 1.2 * (hi - lo).x();
+    GlbScene::Part stretch{shifted, {}, {}, {0.8f, 0.8f, 0.8f}, "max stretch"};
+    for (int f = 0; f < sim.num_faces(); ++f)
+      stretch.face_colors.push_back(heat((best.face_max_stretch[f] - 1.0) / (args.max_stretch - 1.0)));
+    scene.parts.push_back(std::move(stretch));
+    GlbScene::Lines lines;
+    lines.polylines = cut_lines;
+    lines.name = "cuts";
+    scene.lines.push_back(std::move(lines));
+    write_glb(scene, dir.file("preview.glb"));
+  }
+
+  Json stats;
+  stats["initial_patches"] = initial_patches;
+  stats["merged_patches"] = initial.patches;
+  stats["subdivided_patches"] = best.subdivided.size();
+  stats["final_pieces"] = best.pieces.patches;
+  stats["cut_length_mm"] = cut_length_mm;
+  stats["cut_length_over_diagonal"] = cut_length_mm / diagonal;
+  stats["max_stretch"] = best.max_stretch;
+  stats["air_vents"] = mold.stats.air_vents;
+  stats["simulations"] = best.simulations;
+  stats["simulations_aborted"] = best.simulations_aborted;
+  stats["removals"] = best.removals;
+  stats["cast_volume_ml"] = mold.stats.cast_volume_ml;
+  stats["mold_volume_ml"] = mold.stats.mold_volume_ml;
+  stats["inner_surface_hausdorff_mm"] = mold.stats.inner_surface_hausdorff_mm;
+  stats["repair_hausdorff_mm"] = repair.hausdorff_mm;
+  Json history = Json::array();
+  for (const auto& h : best.history) history.push_back({{"removals", h[0]}, {"cut_length_mm", h[1]}, {"max_stretch", h[2]}});
+  report.results()["stats"] = stats;
+  report.results()["cut_history"] = history;
+  report.write(dir.file("report.json"));
+  dir.commit();
+  progress.message(std::to_string(best.pieces.patches) + " piece(s), cut " + std::to_string(std::lround(cut_length_mm)) +
+                   " mm, max stretch " + std::to_string(best.max_stretch) + ", " + std::to_string(mold.stats.air_vents) +
+                   " vent(s); wrote " + args.out + "/{mold.stl, mold.3mf, cuts.obj, preview.glb, report.json}");
+  return 0;
+}
+
+}  // namespace
+
+void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& action) {
+  auto args = std::make_shared<FlexmoldArgs>();
+  CLI::App* cmd = app.add_subcommand("flexmold", "One-piece flexible mold with cuts placed by simulated extraction (chapter 4)");
+  cmd->add_option("mesh", args->mesh, "Input mesh (.off .obj .ply .stl), closed")->required();
+  cmd->add_option("-o,--output", args->out, "Output folder: mold.stl, mold.3mf, cuts.obj, preview.glb, report.json")
+      ->required();
+  cmd->add_option("--size", args->size, "Largest extent of the cast")->capture_default_str();
+  cmd->add_option("--thickness", args->thickness, "Mold shell thickness")->capture_default_str();
+  cmd->add_option("--gap", args->gap, "Cut gap at the inner surface (printing tolerance)")->capture_default_str();
+  cmd->add_option("--max-stretch", args->max_stretch, "Largest principal stretch allowed while peeling (TPU)")
+      ->capture_default_str();
+  cmd->add_option("--patches", args->patches, "Initial decomposition")
+      ->check(CLI::IsMember({"vsa", "voronoi"}))
+      ->capture_default_str();
+  cmd->add_option("--patch-count", args->patch_count, "Initial patches (0: from the area)")->capture_default_str();
+  cmd->add_option("--shaking-angle", args->shaking_angle_deg, "Tilt (degrees) allowed to drain air while casting")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed of the initial layout")->capture_default_str();
+  cmd->add_option("--repair", args->repair, "auto: repair broken input; off: refuse it")->capture_default_str();
+  cmd->callback([args, &global, &action] { action = [args, &global] { return run_flexmold(*args, global); }; });
+}
+
+}  // namespace fabkit::cli
