@@ -42,6 +42,7 @@ struct FlexmoldArgs {
   double max_stretch = 1.5;
   std::string patches = "voronoi";
   int patch_count = 0;  // 0: from the surface area
+  int resolution = 60;  // simulation mesh: edges per bounding-box diagonal
   double shaking_angle_deg = 10.0;
   unsigned seed = 1;
   std::string repair = "auto";
@@ -66,10 +67,11 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   if (!(args.max_stretch > 1.0 && args.max_stretch <= 5.0)) throw InputError("--max-stretch: must lie in (1, 5]");
   if (!(args.shaking_angle_deg >= 0 && args.shaking_angle_deg < 90)) throw InputError("--shaking-angle: must lie in [0, 90)");
   if (args.patch_count < 0 || args.patch_count > 2000) throw InputError("--patch-count: must lie in [0, 2000]");
+  if (args.resolution < 20 || args.resolution > 200) throw InputError("--resolution: must lie in [20, 200]");
   const RepairMode mode = parse_repair_mode(args.repair);
   for (const auto& [k, v] : std::initializer_list<std::pair<const char*, Json>>{
            {"size", args.size}, {"thickness_mm", thickness}, {"gap_mm", gap}, {"max_stretch", args.max_stretch},
-           {"patches", args.patches}, {"shaking_angle_deg", args.shaking_angle_deg}, {"seed", args.seed},
+           {"patches", args.patches}, {"resolution", args.resolution}, {"shaking_angle_deg", args.shaking_angle_deg}, {"seed", args.seed},
            {"repair", args.repair}})
     report.parameters()[k] = v;
 
@@ -103,7 +105,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   {
     auto stage = report.stage("patches", &progress);
     progress.update(0.0, "simulation mesh");
-    sim = remesh_uniform(object, diagonal / 60.0);
+    sim = remesh_uniform(object, diagonal / args.resolution);
     const Topology topology = build_topology(sim);
     double area = 0.0;
     for (const Tri& f : sim.faces)
@@ -128,7 +130,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     initial = merge_by_normals(sim, topology, initial, kPi / 16);
   }
   report.results()["simulation_mesh"] = {{"vertices", sim.num_vertices()}, {"faces", sim.num_faces()},
-                                         {"target_edge_mm", diagonal / 60.0}};
+                                         {"target_edge_mm", diagonal / args.resolution}};
 
   // Greedy cut removal by simulated extraction.
   const Topology topology = build_topology(sim);
@@ -264,6 +266,8 @@ void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& ac
       ->capture_default_str();
   cmd->add_option("--patches", args->patches, "Initial decomposition")
       ->check(CLI::IsMember({"vsa", "voronoi"}))
+      ->capture_default_str();
+  cmd->add_option("--resolution", args->resolution, "Simulation mesh: edges per bounding-box diagonal")
       ->capture_default_str();
   cmd->add_option("--patch-count", args->patch_count, "Initial patches (0: from the area)")->capture_default_str();
   cmd->add_option("--shaking-angle", args->shaking_angle_deg, "Tilt (degrees) allowed to drain air while casting")
