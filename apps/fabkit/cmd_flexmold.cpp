@@ -234,10 +234,17 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["air_vents"] = mold.stats.air_vents;
   stats["simulations"] = best.simulations;
   stats["simulations_aborted"] = best.simulations_aborted;
+  stats["simulations_stuck"] = best.simulations_stuck;
+  stats["simulation_steps"] = best.simulation_steps;
+  stats["simulation_vertex_steps"] = best.simulation_vertex_steps;
+  stats["simulation_seconds"] = best.simulation_seconds;
   stats["removals"] = best.removals;
   stats["cast_volume_ml"] = mold.stats.cast_volume_ml;
   stats["mold_volume_ml"] = mold.stats.mold_volume_ml;
   stats["inner_surface_hausdorff_mm"] = mold.stats.inner_surface_hausdorff_mm;
+  stats["dropped_fragments"] = mold.stats.dropped_fragments;
+  stats["boolean_retries"] = mold.stats.boolean_retries;
+  stats["blind_cut_sections"] = mold.stats.blind_cut_sections;
   stats["repair_hausdorff_mm"] = repair.hausdorff_mm;
   Json history = Json::array();
   for (const auto& h : best.history) history.push_back({{"removals", h[0]}, {"cut_length_mm", h[1]}, {"max_stretch", h[2]}});

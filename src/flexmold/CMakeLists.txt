@@ -2,7 +2,7 @@
 # the solid mold and its vents. Depends on core.
 add_library(fabkit_flexmold STATIC)
 target_include_directories(fabkit_flexmold PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(fabkit_flexmold PUBLIC fabkit_core_geometry fabkit_core_base PRIVATE CGAL::CGAL)
+target_link_libraries(fabkit_flexmold PUBLIC fabkit_core_geometry fabkit_core_base PRIVATE fabkit_core_repair CGAL::CGAL)
 target_sources(fabkit_flexmold PRIVATE patches.cpp patches_cgal.cpp)
 target_sources(fabkit_flexmold PRIVATE shell_sim.cpp)
 target_sources(fabkit_flexmold PRIVATE mold_solid_cgal.cpp vents.cpp)

@@ -87,6 +87,9 @@ struct Evaluation {
   ExtractionStatus status = ExtractionStatus::kStuck;
   double max_stretch = kInf;
   std::vector<double> face_max;  // per spec face
+  int steps = 0;
+  double vertex_steps = 0.0;  // steps × piece vertices (the cost measure)
+  double seconds = 0.0;
 };
 
 // `closed_is_failure`: an InputError of the simulator means a piece without a border (the options
@@ -111,6 +114,9 @@ Evaluation evaluate(const CastObject& object, const PieceSpec& spec, const Shell
   }
   ev.simulated = true;
   ev.status = r.status;
+  ev.steps = r.steps;
+  ev.vertex_steps = static_cast<double>(r.steps) * static_cast<double>(r.final_positions.size());
+  ev.seconds = r.seconds;
   ev.failed = r.status == ExtractionStatus::kStuck;
   ev.max_stretch = ev.failed ? kInf : r.max_stretch;
   ev.face_max = std::move(r.face_max_stretch);
@@ -133,6 +139,17 @@ class Optimizer {
       : object_(object), mesh_(mesh), topology_(topology), opt_(o) {}
 
   CutOptimizerResult run(const PatchLayout& initial);
+
+ private:
+  void account(const Evaluation& ev) {
+    if (!ev.simulated) return;
+    result_.simulations_stuck += ev.status == ExtractionStatus::kStuck;
+    result_.simulation_steps += ev.steps;
+    result_.simulation_vertex_steps += ev.vertex_steps;
+    result_.simulation_seconds += ev.seconds;
+  }
+
+ public:
 
  private:
   enum class State {
@@ -220,6 +237,7 @@ void Optimizer::check_initial_patches(const PatchLayout& initial) {
     for (std::size_t i = 0; i < pending.size(); ++i) {
       const int p = pending[i];
       result_.simulations += evs[i].simulated;
+      account(evs[i]);
       stretch[p] = evs[i].max_stretch;
       face_max[p] = std::move(evs[i].face_max);
       ok[p] = !evs[i].failed && evs[i].max_stretch <= opt_.max_stretch;
@@ -326,6 +344,7 @@ bool Optimizer::simulate_round() {
     Evaluation& ev = evs[i];
     heap_.erase({e.key, batch[i]});
     result_.simulations += ev.simulated;
+    account(ev);
     e.face_max.clear();
     if (ev.failed) {
       e.state = State::kInfeasible;

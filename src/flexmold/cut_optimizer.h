@@ -68,6 +68,10 @@ struct CutOptimizerResult {
   int simulations = 0;          //!< extraction simulations run, initial patch checks included
   //! Of which stopped early (kAborted): above the dynamic threshold, or above max_stretch.
   int simulations_aborted = 0;
+  int simulations_stuck = 0;    //!< of which ran out of steps (kStuck)
+  long long simulation_steps = 0;        //!< steps over all simulations
+  double simulation_vertex_steps = 0.0;  //!< Σ steps × piece vertices (cost measure)
+  double simulation_seconds = 0.0;       //!< Σ wall time of the simulations (over threads)
   int removals = 0;             //!< polylines removed
   //! {removals, cut length (mm), max stretch of the layout}: history[0] is the initial layout,
   //! then one row after each removal (the curve of Fig. 4.20). Cut length never increases.

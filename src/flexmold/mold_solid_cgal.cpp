@@ -32,6 +32,7 @@
 #include "core/error.h"
 #include "core/shapes.h"
 #include "core/spatial.h"
+#include "core/validate.h"
 #include "flexmold/mold_solid.h"
 
 namespace fabkit::flexmold {
@@ -628,6 +629,46 @@ double cut_height(const ObjectField& field, const Vec3& p, const Vec3& n, const 
   return last;
 }
 
+// A cut polyline comes with its points on the surface but its chords through it (simulation-mesh
+// spacing, a few mm). The prism of a chord is the hull of two sections oriented by the normals
+// at its ends, so where the surface bends between them the hull opens the cavity wall far wider
+// than the gap. Chords are halved — midpoint moved onto the surface — until their end normals
+// differ by < 10° and the midpoint lies within gap/4 of the chord (or the chord is min_step).
+std::vector<Vec3> refine_on_surface(const std::vector<Vec3>& pts, bool closed, const ObjectField& field,
+                                    double gap, double min_step) {
+  const double cos_max = std::cos(10.0 * std::numbers::pi / 180.0);
+  auto normal = [&](const Vec3& p) { return field.normal_at(field.closest(p)); };
+  std::vector<Vec3> out;
+  const int n = static_cast<int>(pts.size());
+  const int segments = closed ? n : n - 1;
+  std::function<void(const Vec3&, const Vec3&, const Vec3&, const Vec3&, int)> split =
+      [&](const Vec3& a, const Vec3& na, const Vec3& b, const Vec3& nb, int level) {
+        // out already ends with a; appends the inner points and b.
+        if (level < 8 && (b - a).norm() > 2 * min_step) {
+          const Vec3 mid = 0.5 * (a + b);
+          const ClosestPoint c = field.closest(mid);
+          if (na.dot(nb) < cos_max || c.distance > 0.25 * gap) {
+            const Vec3 nm = field.normal_at(c);
+            split(a, na, c.point, nm, level + 1);
+            split(c.point, nm, b, nb, level + 1);
+            return;
+          }
+        }
+        out.push_back(b);
+      };
+  if (n < 2) return pts;
+  out.push_back(pts[0]);
+  Vec3 na = normal(pts[0]);
+  for (int i = 0; i < segments; ++i) {
+    const Vec3& b = pts[(i + 1) % n];
+    const Vec3 nb = normal(b);
+    split(out.back(), na, b, nb, 0);
+    na = nb;
+  }
+  if (closed) out.pop_back();  // the first point again
+  return out;
+}
+
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
                                           const ObjectField& field, const CutGeometry& g,
                                           int& blind_sections) {
@@ -644,6 +685,7 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
       pts.pop_back();
       closed = true;
     }
+    pts = refine_on_surface(pts, closed, field, g.gap, min_step);
     const int n = static_cast<int>(pts.size());
     if (n < 2) continue;  // a cut shorter than the gap cuts nothing
     std::vector<std::array<Vec3, 4>> sections(n);
@@ -839,21 +881,77 @@ std::vector<VentChannel> vent_channels(const Mesh& object, const ObjectField& fi
 // shell − ∪ cutters by corefinement, exact until the rounding to doubles. The exact result may
 // hold distinct vertices a rounding apart, whose faces then degenerate: those are collapsed.
 // Returns nothing if the rounded mesh is still not closed or intersects itself.
-std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters) {
-  if (cutters.empty()) return shell;
-  BoolMesh cutter = union_all(std::move(cutters));
-  BoolMesh solid = to_surface_mesh<BoolMesh>(shell);
-  BoolMesh out;
-  const bool ok = PMP::corefine_and_compute_difference(solid, cutter, out);
-  FABKIT_ASSERT(ok, "subtracting the cuts and vents from the shell failed");
-  EpickMesh rounded;
-  if (!to_surface_mesh(to_mesh(out), rounded)) return std::nullopt;
-  PMP::remove_degenerate_faces(rounded);
-  rounded.collect_garbage();
-  if (!CGAL::is_closed(rounded) || PMP::does_self_intersect(rounded)) return std::nullopt;
-  for (auto f : rounded.faces())
-    if (PMP::is_degenerate_triangle_face(f, rounded)) return std::nullopt;
-  return to_mesh(rounded);
+// Rounding the exact result to doubles can put two vertices at one position; an STL, which has
+// no indices, then shows non-manifold edges there. Equal positions become one vertex and the
+// faces that collapse go.
+void weld_equal_positions(Mesh& m) {
+  std::map<std::array<double, 3>, int> first;
+  std::vector<int> id(m.positions.size());
+  for (std::size_t i = 0; i < m.positions.size(); ++i) {
+    const Vec3& p = m.positions[i];
+    id[i] = first.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, static_cast<int>(i)).first->second;
+  }
+  std::vector<Tri> faces;
+  for (Tri t : m.faces) {
+    for (int& v : t) v = id[v];
+    if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) faces.push_back(t);
+  }
+  m.faces = std::move(faces);
+  remove_unreferenced_vertices(m);
+}
+
+// Closed components far too small to be a mold piece (slivers left between neighbouring cutters,
+// where two cuts meet at a sharp angle) would print as loose crumbs: they are dropped. Returns how
+// many were.
+int drop_fragments(Mesh& m, double min_volume) {
+  std::vector<int> parent(m.faces.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  std::function<int(int)> root = [&](int f) { return parent[f] == f ? f : parent[f] = root(parent[f]); };
+  std::map<std::pair<int, int>, int> edge_face;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
+      const auto [it, fresh] = edge_face.emplace(std::minmax(a, b), f);
+      if (!fresh) parent[root(f)] = root(it->second);
+    }
+  std::unordered_map<int, double> volume;
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Tri& t = m.faces[f];
+    volume[root(f)] += m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]])) / 6.0;
+  }
+  int dropped = 0;
+  for (const auto& [r, v] : volume) dropped += std::abs(v) < min_volume;
+  if (dropped == 0) return 0;
+  std::vector<Tri> faces;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (std::abs(volume[root(f)]) >= min_volume) faces.push_back(m.faces[f]);
+  m.faces = std::move(faces);
+  remove_unreferenced_vertices(m);
+  return dropped;
+}
+
+// shell − ∪ cutters, rounded to doubles; nullopt if the rounded solid is not clean (closed,
+// manifold, no degenerate faces, no self-intersections), so the caller retries in a more
+// general position.
+std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, int& fragments) {
+  Mesh m;
+  if (cutters.empty()) {
+    m = shell;
+  } else {
+    BoolMesh cutter = union_all(std::move(cutters));
+    BoolMesh solid = to_surface_mesh<BoolMesh>(shell);
+    BoolMesh out;
+    const bool ok = PMP::corefine_and_compute_difference(solid, cutter, out);
+    FABKIT_ASSERT(ok, "subtracting the cuts and vents from the shell failed");
+    m = to_mesh(out);
+  }
+  weld_equal_positions(m);
+  fragments = drop_fragments(m, 1e-4 * std::abs(signed_volume(m)));
+  InfoOptions check;
+  check.self_intersections = true;
+  const MeshInfo info = mesh_info(m, check);
+  if (!info.clean() || info.non_manifold_vertices > 0) return std::nullopt;
+  return m;
 }
 
 // Sampled Hausdorff distance between the object and the cavity wall (see build_mold_solid).
@@ -865,8 +963,14 @@ double inner_surface_hausdorff(const Mesh& object, const ObjectField& field, con
     for (const auto& cut : cuts)
       for (std::size_t i = 0; i + 1 < cut.size(); ++i)
         if (distance_to_segment(p, cut[i], cut[i + 1]) < 2 * gap) return true;
-    for (const VentChannel& ch : channels)
-      if (distance_to_segment(p, ch.bottom, ch.top) < 0.5 * ch.diameter_mm + gap) return true;
+    // Inside a channel's cylinder (widened by the gap): where a channel meets the wall
+    // obliquely its hole is an ellipse, longer than the diameter.
+    for (const VentChannel& ch : channels) {
+      const Vec3 axis = ch.top - ch.bottom;
+      const double t = std::clamp((p - ch.bottom).dot(axis) / axis.squaredNorm(), 0.0, 1.0);
+      const double r = 0.5 * ch.diameter_mm + gap;
+      if ((p - (ch.bottom + t * axis)).norm() < r) return true;
+    }
     return false;
   };
   double hausdorff = 0;
@@ -941,10 +1045,11 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
   // 1e-6 of the diagonal (0.1 µm at 100 mm) puts them in general position at a scale doubles
   // resolve; should the rounded result still be broken, larger shifts (≤ 1e-4) are tried.
   const double diagonal = bounding_box(object).diagonal();
-  const std::array<Vec3, 3> directions{Vec3(0.5377, 0.3183, 0.7808), Vec3(-0.7071, 0.5773, 0.4082),
-                                       Vec3(0.2673, -0.8018, 0.5345)};
+  const std::array<Vec3, 6> directions{Vec3(0.5377, 0.3183, 0.7808), Vec3(-0.7071, 0.5773, 0.4082),
+                                       Vec3(0.2673, -0.8018, 0.5345), Vec3(-0.4364, -0.2182, 0.8729),
+                                       Vec3(0.8165, 0.4082, -0.4082), Vec3(0.1104, 0.9934, 0.0331)};
   for (int attempt = 0;; ++attempt) {
-    const Vec3 shift = std::pow(10.0, attempt - 6) * diagonal * directions[attempt].normalized();
+    const Vec3 shift = std::pow(10.0, attempt / 2 - 6) * diagonal * directions[attempt].normalized();
     std::vector<BoolMesh> cutters;
     for (auto piece : pieces) {
       for (Vec3& p : piece) p += shift;
@@ -954,7 +1059,7 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
       for (Vec3& p : m.positions) p += shift;
       cutters.push_back(to_surface_mesh<BoolMesh>(m));
     }
-    if (auto solid = subtract(shell, std::move(cutters))) {
+    if (auto solid = subtract(shell, std::move(cutters), result.stats.dropped_fragments)) {
       result.solid = std::move(*solid);
       break;
     }
