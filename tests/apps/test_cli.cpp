@@ -2,11 +2,18 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "testing.h"
 
@@ -48,6 +55,23 @@ int count_lines(const std::string& s) {
   for (char c : s) n += c == '\n';
   return n;
 }
+
+// A refused run of `fabkit ARGS -q -o OUT`: exit CODE, one line on stderr containing EXPECT,
+// nothing on stdout, and nothing written (not even a temporary folder beside OUT).
+void expect_refused(const std::string& args, int code, const std::string& expect) {
+  const std::string outdir = testing::temp_dir();
+  const RunResult r = run(args + " -q -o " + outdir + "/out");
+  EXPECT_EQ(r.code, code) << args << ": " << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find(expect), std::string::npos) << args << ": " << r.err;
+  EXPECT_TRUE(fs::is_empty(outdir)) << "partial output left behind for " << args;
+}
+
+// Two closed tetrahedra side by side: a clean mesh of 2 components.
+const char* kTwoTetrahedraOff =
+    "OFF\n8 8 0\n0 0 0\n10 0 0\n0 10 0\n0 0 10\n50 0 0\n60 0 0\n50 10 0\n50 0 10\n"
+    "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n";
 
 // Bad input: exit 2, one line on stderr naming the file, nothing on stdout, no output written.
 void expect_rejected(const std::string& file, const std::string& expect_in_message = "") {
@@ -370,13 +394,7 @@ TEST(Cli, TextureHomogenizeMeshesAPattern) {
 
 // Bad texture input: exit 2, one line naming the problem, no output folder.
 void expect_texture_rejected(const std::string& args, const std::string& expect_in_message) {
-  const std::string outdir = testing::temp_dir();
-  const RunResult r = run("texture " + args + " -q -o " + outdir + "/out");
-  EXPECT_EQ(r.code, 2) << args << ": " << r.err;
-  EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_NE(r.err.find(expect_in_message), std::string::npos) << args << ": " << r.err;
-  EXPECT_TRUE(fs::is_empty(outdir)) << "partial output left behind for " << args;
+  expect_refused("texture " + args, 2, expect_in_message);
 }
 
 TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
@@ -504,19 +522,12 @@ TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
 
 TEST(Cli, JoineryBadInputsExitWithCode2AndNoOutput) {
   const auto rejected = [](const std::string& args, const std::string& expect) {
-    const std::string outdir = testing::temp_dir();
-    const RunResult r = run("joinery " + args + " -q -o " + outdir + "/out");
-    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
-    EXPECT_EQ(count_lines(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(expect), std::string::npos) << args << ": " << r.err;
-    EXPECT_TRUE(fs::is_empty(outdir)) << "partial output left behind for " << args;
+    expect_refused("joinery " + args, 2, expect);
   };
   const std::string hand = testing::model_path("hand");
-  // Two closed tetrahedra side by side: several components are refused.
+  // Several components are refused.
   const std::string two = testing::temp_dir() + "/two.off";
-  write_file(two,
-             "OFF\n8 8 0\n0 0 0\n10 0 0\n0 10 0\n0 0 10\n50 0 0\n60 0 0\n50 10 0\n50 0 10\n"
-             "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 4 6 5\n3 4 5 7\n3 4 7 6\n3 5 6 7\n");
+  write_file(two, kTwoTetrahedraOff);
   rejected(two + " --repair off", "two.off: 2 separate components");
   rejected(hand + " --sheet 80x80mm", "does not fit the 80 x 80 mm sheet");
   rejected(hand + " --radius 0.0005", "--radius");
@@ -527,4 +538,267 @@ TEST(Cli, JoineryBadInputsExitWithCode2AndNoOutput) {
   rejected(testing::model_path("lion") + " --repair off", "--repair auto");
 }
 
+}  // namespace fabkit
+
+namespace fabkit {
+namespace {
+
+// The outputs of `fabkit flexmold` are checked with parsers written here, not fabkit's readers.
+
+using Point = std::array<double, 3>;
+
+double signed_tet_volume(const Point& a, const Point& b, const Point& c) {  // of (0, a, b, c)
+  return (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+          a[2] * (b[0] * c[1] - b[1] * c[0])) /
+         6.0;
+}
+
+double triangle_area(const Point& a, const Point& b, const Point& c) {
+  const Point u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const Point n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
+// Volume and area of a closed OFF mesh uniformly scaled so that its largest bounding-box extent is
+// size_mm (divergence theorem over the faces, fan-triangulated).
+std::pair<double, double> scaled_off_volume_and_area(const std::string& path, double size_mm) {
+  std::istringstream in(slurp(path));
+  std::string magic;
+  int nv = 0, nf = 0, ne = 0;
+  in >> magic >> nv >> nf >> ne;
+  EXPECT_EQ(magic, "OFF") << path;
+  std::vector<Point> p(nv);
+  Point lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (Point& q : p)
+    for (int k = 0; k < 3; ++k) {
+      in >> q[k];
+      lo[k] = std::min(lo[k], q[k]);
+      hi[k] = std::max(hi[k], q[k]);
+    }
+  const double s = size_mm / std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  double volume = 0, area = 0;
+  for (int f = 0; f < nf; ++f) {
+    int n = 0;
+    in >> n;
+    std::vector<int> v(n);
+    for (int& i : v) in >> i;
+    for (int i = 1; i + 1 < n; ++i) {
+      volume += signed_tet_volume(p[v[0]], p[v[i]], p[v[i + 1]]);
+      area += triangle_area(p[v[0]], p[v[i]], p[v[i + 1]]);
+    }
+  }
+  EXPECT_TRUE(in) << path << ": truncated OFF";
+  return {volume * s * s * s, area * s * s};
+}
+
+// A binary STL with its corners welded where their float coordinates are identical.
+struct WeldedStl {
+  std::vector<Point> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+WeldedStl read_binary_stl(const std::string& path) {
+  const std::string bytes = slurp(path);
+  WeldedStl stl;
+  std::uint32_t n = 0;
+  if (bytes.size() >= 84) std::memcpy(&n, bytes.data() + 80, 4);
+  if (bytes.size() < 84 || bytes.size() != 84 + 50 * static_cast<size_t>(n)) {
+    ADD_FAILURE() << path << ": " << bytes.size() << " bytes is not a binary STL of " << n << " triangles";
+    return stl;
+  }
+  std::map<std::array<float, 3>, int> index;
+  for (size_t t = 0; t < n; ++t) {
+    std::array<int, 3> triangle{};
+    for (int c = 0; c < 3; ++c) {
+      std::array<float, 3> q;
+      std::memcpy(q.data(), bytes.data() + 84 + 50 * t + 12 * (c + 1), 12);  // after the normal
+      const auto [it, added] = index.emplace(q, static_cast<int>(stl.points.size()));
+      if (added) stl.points.push_back({q[0], q[1], q[2]});
+      triangle[c] = it->second;
+    }
+    stl.triangles.push_back(triangle);
+  }
+  return stl;
+}
+
+// mold.stl is one closed, manifold, consistently oriented surface: no triangle with two equal
+// corners, every directed edge exactly once and its reverse too (so every edge has exactly two
+// triangles); returns its volume (mm³).
+double expect_closed_manifold(const WeldedStl& stl, const std::string& what) {
+  std::map<std::pair<int, int>, int> directed;
+  int degenerate = 0;
+  double volume = 0;
+  for (const auto& t : stl.triangles) {
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) ++degenerate;
+    for (int k = 0; k < 3; ++k) ++directed[{t[k], t[(k + 1) % 3]}];
+    volume += signed_tet_volume(stl.points[t[0]], stl.points[t[1]], stl.points[t[2]]);
+  }
+  int not_two = 0;  // undirected edges not shared by exactly one triangle on each side
+  for (const auto& [e, count] : directed) {
+    const auto reverse = directed.find({e.second, e.first});
+    if (count != 1 || reverse == directed.end() || reverse->second != 1) ++not_two;
+  }
+  EXPECT_GT(stl.triangles.size(), 0u) << what;
+  EXPECT_EQ(degenerate, 0) << what << ": triangles with two corners at the same point";
+  EXPECT_EQ(not_two, 0) << what << ": directed edges without exactly one opposite partner";
+  return volume;
+}
+
+// cuts.obj: `v x y z` and `l i j ..` lines (1-based, in range); returns the polylines' total length.
+double expect_obj_polylines(const std::string& path, int* polylines) {
+  std::istringstream in(slurp(path));
+  std::vector<Point> v;
+  double length = 0;
+  *polylines = 0;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    std::string tag;
+    if (!(fields >> tag) || tag[0] == '#') continue;
+    if (tag == "v") {
+      Point p;
+      EXPECT_TRUE(fields >> p[0] >> p[1] >> p[2]) << path << ": " << line;
+      v.push_back(p);
+    } else if (tag == "l") {
+      std::vector<int> ids;
+      for (int i; fields >> i;) ids.push_back(i - 1);
+      EXPECT_GE(ids.size(), 2u) << path << ": " << line;
+      for (size_t k = 0; k < ids.size(); ++k) {
+        if (ids[k] < 0 || ids[k] >= static_cast<int>(v.size())) {
+          ADD_FAILURE() << path << ": index out of range: " << line;
+          return length;
+        }
+        if (k > 0) {
+          const Point &a = v[ids[k - 1]], &b = v[ids[k]];
+          length += std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                              (a[2] - b[2]) * (a[2] - b[2]));
+        }
+      }
+      ++*polylines;
+    } else {
+      ADD_FAILURE() << path << ": unexpected line: " << line;
+    }
+  }
+  return length;
+}
+
+TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
+  const std::string out = testing::temp_dir() + "/mold";
+  const std::string sphere = testing::model_path("sphere");
+  const double max_stretch = 1.5, thickness_mm = 2.5;
+  // 6 initial patches: ~11 s in Release on a loaded 2-core machine (8 patches: ~18 s).
+  const RunResult r = run("flexmold " + sphere +
+                          " --resolution 20 --patch-count 6 --max-stretch 1.5 --thickness 2.5mm -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("wrote"), std::string::npos) << r.err;
+  for (const char* f : {"mold.stl", "mold.3mf", "cuts.obj", "preview.glb", "report.json"})
+    ASSERT_TRUE(fs::exists(out + "/" + f)) << f;
+  EXPECT_EQ(slurp(out + "/mold.3mf").substr(0, 2), "PK");  // a zip container
+  EXPECT_EQ(slurp(out + "/preview.glb").substr(0, 4), "glTF");
+
+  const auto report = nlohmann::json::parse(slurp(out + "/report.json"));
+  EXPECT_EQ(report["command"], "flexmold");
+  std::vector<std::string> stages;
+  for (const auto& s : report["stages"]) {
+    stages.push_back(s["name"]);
+    EXPECT_GE(s["seconds"].get<double>(), 0.0) << s;
+  }
+  EXPECT_EQ(stages, (std::vector<std::string>{"read", "validate", "patches", "cuts", "mold", "write"}));
+  const auto& stats = report["results"]["stats"];
+  for (const char* key :
+       {"initial_patches", "merged_patches", "final_pieces", "cut_length_mm", "cut_length_over_diagonal",
+        "max_stretch", "air_vents", "simulations", "simulations_aborted", "cast_volume_ml", "mold_volume_ml",
+        "inner_surface_hausdorff_mm"})
+    ASSERT_TRUE(stats.contains(key) && stats[key].is_number()) << key << " in " << stats;
+  EXPECT_EQ(stats["initial_patches"].get<int>(), 6);
+  EXPECT_LE(stats["merged_patches"].get<int>(), stats["initial_patches"].get<int>());
+  EXPECT_GE(stats["final_pieces"].get<int>(), 1);
+  EXPECT_GE(stats["max_stretch"].get<double>(), 1.0);
+  EXPECT_LE(stats["max_stretch"].get<double>(), max_stretch);
+  EXPECT_GE(stats["air_vents"].get<int>(), 1);  // the pour hole at least
+  EXPECT_GE(stats["simulations"].get<int>(), stats["initial_patches"].get<int>());
+  EXPECT_LE(stats["simulations_aborted"].get<int>(), stats["simulations"].get<int>());
+  EXPECT_GE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.0);
+  EXPECT_LT(stats["inner_surface_hausdorff_mm"].get<double>(), 0.1);  // the cavity is the object
+  // A closed sphere cannot be peeled off without a cut.
+  const double cut_mm = stats["cut_length_mm"].get<double>();
+  EXPECT_GT(cut_mm, 0.0);
+  // sphere.off's bounding box is a cube, so the scaled diagonal is 100√3 mm.
+  EXPECT_NEAR(stats["cut_length_over_diagonal"].get<double>(), cut_mm / (100.0 * std::sqrt(3.0)), 1e-9);
+
+  // The cast is the input scaled to 100 mm.
+  const auto [object_mm3, object_area_mm2] = scaled_off_volume_and_area(sphere, 100.0);
+  EXPECT_NEAR(stats["cast_volume_ml"].get<double>() * 1000.0, object_mm3, 0.01 * object_mm3);
+
+  const WeldedStl mold = read_binary_stl(out + "/mold.stl");
+  const double mold_mm3 = expect_closed_manifold(mold, "mold.stl");
+  const double reported_mm3 = stats["mold_volume_ml"].get<double>() * 1000.0;
+  EXPECT_NEAR(mold_mm3, reported_mm3, 0.01 * reported_mm3);
+  // A shell of the requested thickness around a convex object holds about area × thickness
+  // (Steiner: more, by (1 + t/R + ..) ≈ 1.05 on a sphere of radius 50 mm; cuts and vents remove a little).
+  EXPECT_GT(mold_mm3, 0.95 * object_area_mm2 * thickness_mm);
+  EXPECT_LT(mold_mm3, 1.10 * object_area_mm2 * thickness_mm);
+
+  int polylines = 0;
+  const double obj_mm = expect_obj_polylines(out + "/cuts.obj", &polylines);
+  EXPECT_GE(polylines, 1);
+  // The polylines are projected from the simulation mesh onto the object: the same length, up to
+  // that projection.
+  EXPECT_NEAR(obj_mm, cut_mm, 0.02 * cut_mm);
+}
+
+// Known bug, left for the flexmold owner: with 4 initial patches the mold solid holds 6 pairs of
+// distinct vertices at the same position near cut ends, so mold.stl has 12 zero-area triangles and
+// 8 edges of 4 or 6 triangles once its corners are welded (`fabkit info mold.stl`: not watertight).
+// Enable once build_mold_solid keeps its promise of a closed, manifold solid here.
+TEST(Cli, DISABLED_FlexmoldMoldStlIsManifoldWithFourPatches) {
+  const std::string out = testing::temp_dir() + "/mold";
+  const RunResult r =
+      run("flexmold -q " + testing::model_path("sphere") + " --resolution 20 --patch-count 4 -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double mold_mm3 = expect_closed_manifold(read_binary_stl(out + "/mold.stl"), "mold.stl");
+  const double reported_mm3 =
+      nlohmann::json::parse(slurp(out + "/report.json"))["results"]["stats"]["mold_volume_ml"].get<double>() *
+      1000.0;
+  EXPECT_NEAR(mold_mm3, reported_mm3, 0.01 * reported_mm3);
+}
+
+TEST(Cli, FlexmoldBadInputsExitWithCode2AndNoOutput) {
+  const auto rejected = [](const std::string& args, const std::string& expect) {
+    expect_refused("flexmold " + args, 2, expect);
+  };
+  const std::string sphere = testing::model_path("sphere");
+  const std::string d = testing::temp_dir();
+  // Broken meshes under --repair off (fabkit info: 1353 and 4 boundary edges).
+  rejected(testing::model_path("elephant-with-holes") + " --repair off",
+           "elephant-with-holes.off: mesh is not clean (1353 boundary edges");
+  rejected(testing::model_path("cube-ouvert") + " --repair off",
+           "cube-ouvert.off: mesh is not clean (4 boundary edges");
+  // Several components, whether repair runs or not (clean, so repair keeps both).
+  write_file(d + "/two.off", kTwoTetrahedraOff);
+  rejected(d + "/two.off", "two.off: 2 separate components");
+  rejected(d + "/two.off --repair off", "two.off: 2 separate components");
+  rejected(sphere + " --thickness 0.5mm", "--thickness");
+  rejected(sphere + " --thickness 30mm", "--thickness");
+  rejected(sphere + " --thickness 3parsecs", "--thickness");
+  rejected(sphere + " --gap 0mm", "--gap");
+  rejected(sphere + " --gap 2.5mm", "--gap");  // = the default thickness
+  rejected(sphere + " --gap 3mm --thickness 2mm", "--gap");
+  rejected(sphere + " --max-stretch 1.0", "--max-stretch");
+  rejected(sphere + " --resolution 5", "--resolution");
+  rejected(sphere + " --repair maybe", "--repair");
+  rejected(d + "/missing.off", "missing.off");
+  write_file(d + "/notes.txt", "not a mesh\n");
+  rejected(d + "/notes.txt", "notes.txt");
+  write_file(d + "/garbage.off", "not a mesh\n");
+  rejected(d + "/garbage.off", "garbage.off: line 1");
+}
+
+TEST(Cli, FlexmoldInfeasibleStretchLimitExitsWithCode3AndNoOutput) {
+  // No initial patch of the sphere peels off with 0.01 % stretch (they reach ~1.007).
+  expect_refused(
+      "flexmold " + testing::model_path("sphere") + " --resolution 20 --patch-count 4 --max-stretch 1.0001",
+      3, "sphere.off: even the initial patches cannot be peeled off under --max-stretch");
+}
+
+}  // namespace
 }  // namespace fabkit
