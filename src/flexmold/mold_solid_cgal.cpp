@@ -881,19 +881,39 @@ std::vector<VentChannel> vent_channels(const Mesh& object, const ObjectField& fi
 // shell − ∪ cutters by corefinement, exact until the rounding to doubles. The exact result may
 // hold distinct vertices a rounding apart, whose faces then degenerate: those are collapsed.
 // Returns nothing if the rounded mesh is still not closed or intersects itself.
-// Rounding the exact result to doubles can put two vertices at one position; an STL, which has
-// no indices, then shows non-manifold edges there. Equal positions become one vertex and the
-// faces that collapse go.
-void weld_equal_positions(Mesh& m) {
-  std::map<std::array<double, 3>, int> first;
-  std::vector<int> id(m.positions.size());
-  for (std::size_t i = 0; i < m.positions.size(); ++i) {
-    const Vec3& p = m.positions[i];
-    id[i] = first.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, static_cast<int>(i)).first->second;
+// Rounding the exact result to doubles — and mold.stl's floats — can put two vertices at one
+// position (an STL, which has no indices, then shows non-manifold edges there). Vertices closer
+// than `tolerance` become one (union over a grid of that cell size, the lowest index's position)
+// and the faces that collapse go.
+void weld_close_vertices(Mesh& m, double tolerance) {
+  const int nv = m.num_vertices();
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  std::function<int(int)> root = [&](int v) { return parent[v] == v ? v : parent[v] = root(parent[v]); };
+  auto cell = [&](const Vec3& p) {
+    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / tolerance)),
+                                       static_cast<std::int64_t>(std::floor(p.y() / tolerance)),
+                                       static_cast<std::int64_t>(std::floor(p.z() / tolerance))};
+  };
+  std::map<std::array<std::int64_t, 3>, std::vector<int>> grid;
+  for (int v = 0; v < nv; ++v) grid[cell(m.positions[v])].push_back(v);
+  for (int v = 0; v < nv; ++v) {
+    const auto c = cell(m.positions[v]);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (int w : it->second)
+            if (w < v && (m.positions[w] - m.positions[v]).norm() <= tolerance) {
+              const int a = root(v), b = root(w);
+              parent[std::max(a, b)] = std::min(a, b);
+            }
+        }
   }
   std::vector<Tri> faces;
   for (Tri t : m.faces) {
-    for (int& v : t) v = id[v];
+    for (int& v : t) v = root(v);
     if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) faces.push_back(t);
   }
   m.faces = std::move(faces);
@@ -930,10 +950,11 @@ int drop_fragments(Mesh& m, double min_volume) {
   return dropped;
 }
 
-// shell − ∪ cutters, rounded to doubles; nullopt if the rounded solid is not clean (closed,
+// shell − ∪ cutters, rounded to doubles, vertices within weld_tolerance welded; nullopt if the rounded solid is not clean (closed,
 // manifold, no degenerate faces, no self-intersections), so the caller retries in a more
 // general position.
-std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, int& fragments) {
+std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, double weld_tolerance,
+                             int& fragments) {
   Mesh m;
   if (cutters.empty()) {
     m = shell;
@@ -945,7 +966,7 @@ std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, i
     FABKIT_ASSERT(ok, "subtracting the cuts and vents from the shell failed");
     m = to_mesh(out);
   }
-  weld_equal_positions(m);
+  weld_close_vertices(m, weld_tolerance);
   fragments = drop_fragments(m, 1e-4 * std::abs(signed_volume(m)));
   InfoOptions check;
   check.self_intersections = true;
@@ -1059,7 +1080,7 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
       for (Vec3& p : m.positions) p += shift;
       cutters.push_back(to_surface_mesh<BoolMesh>(m));
     }
-    if (auto solid = subtract(shell, std::move(cutters), result.stats.dropped_fragments)) {
+    if (auto solid = subtract(shell, std::move(cutters), 1e-6 * diagonal, result.stats.dropped_fragments)) {
       result.solid = std::move(*solid);
       break;
     }

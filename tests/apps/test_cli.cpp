@@ -746,11 +746,9 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
   EXPECT_NEAR(obj_mm, cut_mm, 0.02 * cut_mm);
 }
 
-// Known bug, left for the flexmold owner: with 4 initial patches the mold solid holds 6 pairs of
-// distinct vertices at the same position near cut ends, so mold.stl has 12 zero-area triangles and
-// 8 edges of 4 or 6 triangles once its corners are welded (`fabkit info mold.stl`: not watertight).
-// Enable once build_mold_solid keeps its promise of a closed, manifold solid here.
-TEST(Cli, DISABLED_FlexmoldMoldStlIsManifoldWithFourPatches) {
+// With 4 initial patches the rounded boolean once held pairs of distinct vertices at one position
+// near cut ends (STL welds them into non-manifold edges); the mold is now welded and checked.
+TEST(Cli, FlexmoldMoldStlIsManifoldWithFourPatches) {
   const std::string out = testing::temp_dir() + "/mold";
   const RunResult r =
       run("flexmold -q " + testing::model_path("sphere") + " --resolution 20 --patch-count 4 -o " + out);
