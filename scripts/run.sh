@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: installs what is missing, builds, then runs `fabkit demo`
 # (a bundled procedural shape) and prints its `fabkit info` report, then the elastic-texture steps:
-# enumerate the pattern topologies, tile a pattern into a printable block, homogenize two patterns.
+# enumerate the pattern topologies, tile a pattern into a printable block, homogenize two patterns;
+# then mesh joinery (field and waffle) and a FlexMold on hand.
 # Usage: scripts/run.sh [OUT_DIR]   (default: out/demo)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -29,3 +30,7 @@ done
 for m in field waffle; do
   "$here/build/apps/fabkit/fabkit" joinery data/meshes/hand.off --method "$m" -o "$out/joinery-hand-$m" 2>&1 | tail -n 1
 done
+# FlexMolds: hand.off as a 100 mm cast: a flexible TPU mold with cuts placed by simulated
+# extraction, air vents and a pour hole (mold.stl/.3mf in casting orientation, cuts.obj,
+# preview.glb, report.json).
+"$here/build/apps/fabkit/fabkit" flexmold data/meshes/hand.off -o "$out/flexmold-hand" 2>&1 | tail -n 1

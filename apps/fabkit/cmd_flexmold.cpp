@@ -20,6 +20,7 @@
 #include "flexmold/mold_solid.h"
 #include "flexmold/patches.h"
 #include "flexmold/remesh.h"
+#include <cstdlib>
 #include "flexmold/shell_sim.h"
 
 namespace fabkit::cli {
@@ -42,7 +43,7 @@ struct FlexmoldArgs {
   double max_stretch = 1.5;
   std::string patches = "voronoi";
   int patch_count = 0;  // 0: from the surface area
-  int resolution = 60;  // simulation mesh: edges per bounding-box diagonal
+  int resolution = 40;  // simulation mesh: edges per bounding-box diagonal
   double shaking_angle_deg = 10.0;
   unsigned seed = 1;
   std::string repair = "auto";
@@ -110,10 +111,12 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     double area = 0.0;
     for (const Tri& f : sim.faces)
       area += 0.5 * (sim.positions[f[1]] - sim.positions[f[0]]).cross(sim.positions[f[2]] - sim.positions[f[0]]).norm();
-    // About one patch per disk of radius D/14 (thesis Table 4.1: bunny 138 patches).
+    // About one patch per disk of radius D/8.5: sphere and hand 24 patches. The thesis starts
+    // finer (Table 4.1: bunny 138 patches); on hand, 65 patches (D/14) took 108 s to end in 2
+    // pieces, 24 patches 91 s to end in one, 12 patches 33 s in 2 (BENCHMARKS.md, FlexMolds).
     const int count = args.patch_count > 0
                           ? args.patch_count
-                          : std::clamp(static_cast<int>(std::lround(area / (kPi * std::pow(diagonal / 14.0, 2)))), 8, 200);
+                          : std::clamp(static_cast<int>(std::lround(area / (kPi * std::pow(diagonal / 8.5, 2)))), 8, 200);
     progress.update(0.3, "initial patches");
     if (args.patches == "vsa") {
       VsaOptions o;
@@ -141,6 +144,9 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     auto stage = report.stage("cuts", &progress);
     CutOptimizerOptions o;
     o.max_stretch = args.max_stretch;
+    if (const char* e = std::getenv("FABKIT_FM_ABORT")) o.abort_percentile = std::atof(e);  // EXPERIMENT
+    if (const char* e = std::getenv("FABKIT_FM_ITERS")) o.sim.iterations = std::atoi(e);  // EXPERIMENT
+    if (const char* e = std::getenv("FABKIT_FM_BATCH")) o.batch = std::atoi(e);  // EXPERIMENT
     o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
     best = optimize_cuts(cast, sim, topology, initial, o);
     if (!best.initial_feasible)

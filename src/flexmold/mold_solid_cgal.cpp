@@ -883,7 +883,8 @@ std::vector<VentChannel> vent_channels(const Mesh& object, const ObjectField& fi
 // Returns nothing if the rounded mesh is still not closed or intersects itself.
 // Rounding the exact result to doubles — and mold.stl's floats — can put two vertices at one
 // position (an STL, which has no indices, then shows non-manifold edges there). Vertices closer
-// than `tolerance` become one (union over a grid of that cell size, the lowest index's position)
+// than `tolerance` (the caller: 2e-7 D, a few float ulps; 1e-6 D already welded thin cut tips
+// into self-intersections on hand) become one (union over a grid of that cell size, the lowest index's position)
 // and the faces that collapse go.
 void weld_close_vertices(Mesh& m, double tolerance) {
   const int nv = m.num_vertices();
@@ -1080,7 +1081,7 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
       for (Vec3& p : m.positions) p += shift;
       cutters.push_back(to_surface_mesh<BoolMesh>(m));
     }
-    if (auto solid = subtract(shell, std::move(cutters), 1e-6 * diagonal, result.stats.dropped_fragments)) {
+    if (auto solid = subtract(shell, std::move(cutters), 2e-7 * diagonal, result.stats.dropped_fragments)) {
       result.solid = std::move(*solid);
       break;
     }
