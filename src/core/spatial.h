@@ -35,6 +35,10 @@ class SpatialIndex {
 
   //! Nearest surface point to p.
   ClosestPoint closest_point(const Vec3& p) const;
+  //! The same, starting the search from `hint` (a surface point with its face, e.g. the answer
+  //! for a nearby point): no vertex search for a first bound, and a tight one when p moved
+  //! little. Falls back to the plain query when hint.face is not an indexed face.
+  ClosestPoint closest_point(const Vec3& p, const ClosestPoint& hint) const;
 
   //! Unsigned distance when the point is outside, negative inside (mm). The sign comes from
   //! CGAL::Side_of_triangle_mesh (parity of ray crossings, with exact predicates and re-shooting on

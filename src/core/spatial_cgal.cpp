@@ -31,6 +31,7 @@ Vec3 to_eigen(const Point3& p) { return {p.x(), p.y(), p.z()}; }
 struct SpatialIndex::Impl {
   SurfaceMesh surface;
   std::vector<int> input_face;  // Surface_mesh face index -> Mesh face index
+  std::vector<int> index_face;  // Mesh face index -> Surface_mesh face index (-1: left out)
   Tree tree;
   std::unique_ptr<SideOfMesh> side;
 
@@ -61,6 +62,8 @@ SpatialIndex::SpatialIndex(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
                   "Surface_mesh face indices are not sequential");
     s.input_face.push_back(f);
   }
+  s.index_face.assign(mesh.faces.size(), -1);
+  for (std::size_t k = 0; k < s.input_face.size(); ++k) s.index_face[s.input_face[k]] = static_cast<int>(k);
   if (s.input_face.empty())
     throw InputError("spatial index: mesh has no triangle of non-zero area");
   s.tree.insert(faces(s.surface).first, faces(s.surface).second, s.surface);
@@ -77,6 +80,20 @@ int SpatialIndex::num_faces() const { return static_cast<int>(impl_->input_face.
 
 ClosestPoint SpatialIndex::closest_point(const Vec3& p) const {
   const auto [point, face] = impl_->tree.closest_point_and_primitive(to_cgal(p));
+  ClosestPoint result;
+  result.point = to_eigen(point);
+  result.face = impl_->face_of(face);
+  result.distance = (result.point - p).norm();
+  return result;
+}
+
+ClosestPoint SpatialIndex::closest_point(const Vec3& p, const ClosestPoint& hint) const {
+  const int sm_face = hint.face >= 0 && hint.face < static_cast<int>(impl_->index_face.size())
+                          ? impl_->index_face[hint.face]
+                          : -1;
+  if (sm_face < 0) return closest_point(p);
+  const auto [point, face] = impl_->tree.closest_point_and_primitive(
+      to_cgal(p), std::make_pair(to_cgal(hint.point), FaceIndex(static_cast<FaceIndex::size_type>(sm_face))));
   ClosestPoint result;
   result.point = to_eigen(point);
   result.face = impl_->face_of(face);

@@ -294,9 +294,12 @@ const Mesh& CastObject::mesh() const { return impl_->mesh; }
 double CastObject::diagonal() const { return impl_->diagonal; }
 const OrientedBox& CastObject::bounding_box() const { return impl_->box; }
 
-CastObject::Sample CastObject::sample(const Vec3& p) const {
+CastObject::Sample CastObject::sample(const Vec3& p) const { return sample(p, Sample{}); }
+
+CastObject::Sample CastObject::sample(const Vec3& p, const Sample& hint) const {
   const Impl& s = *impl_;
-  const ClosestPoint cp = s.index.closest_point(p);
+  const ClosestPoint cp =
+      hint.face >= 0 ? s.index.closest_point(p, ClosestPoint{hint.closest, hint.face, 0.0}) : s.index.closest_point(p);
   const Tri& tri = s.mesh.faces[cp.face];
   // Barycentric coordinates of the closest point (Ericson, Real-Time Collision Detection §3.4).
   const Vec3 a = s.mesh.positions[tri[0]], e0 = s.mesh.positions[tri[1]] - a,
@@ -329,6 +332,7 @@ CastObject::Sample CastObject::sample(const Vec3& p) const {
   }
   Sample out;
   out.closest = cp.point;
+  out.face = cp.face;
   const Vec3 diff = p - cp.point;
   const bool inside = pseudo.dot(diff) < 0.0;
   out.signed_distance = inside ? -cp.distance : cp.distance;
@@ -771,9 +775,9 @@ CastObject::Sample ExtractionSimulator::Impl::surface_at(int i, const Vec3& p, d
       }
     }
   }
+  pr.sample = pr.valid ? object->sample(p, pr.sample) : object->sample(p);
   pr.valid = true;
   pr.at = p;
-  pr.sample = object->sample(p);
   ++queries;
   return pr.sample;
 }

@@ -97,11 +97,14 @@ class CastObject {
     double signed_distance = 0.0;  //!< mm, negative inside
     Vec3 closest = Vec3::Zero();   //!< nearest surface point
     Vec3 normal = Vec3::Zero();    //!< unit outward direction at `closest` (−∇ of the inward distance)
+    int face = -1;                 //!< face of `closest`
   };
   //! Closest point, signed distance (sign by angle-weighted pseudo-normals, Bærentzen & Aanæs
   //! 2005) and outward direction: (p − closest)/|p − closest| outside, the opposite inside, the
   //! pseudo-normal on the surface.
   Sample sample(const Vec3& p) const;
+  //! The same, the search started from an earlier sample near p (same result, faster).
+  Sample sample(const Vec3& p, const Sample& hint) const;
 
  private:
   struct Impl;
