@@ -23,4 +23,11 @@ LOAD_BEFORE=$load python3 "$here/bench/report.py" "$results" "$here/build-bench/
   python3 "$here/bench/texture_pipeline.py" "$here/build-bench/apps/fabkit/fabkit" "$reps" \
     "$here"/examples/patterns/{cross,bcc,bccz}.json
 } >>"$here/BENCHMARKS.md"
+{
+  echo
+  echo "### FlexMolds pipeline (fabkit flexmold MODEL, defaults)"
+  echo
+  python3 "$here/bench/flexmold_pipeline.py" "$here/build-bench/apps/fabkit/fabkit" "$reps" \
+    "$here"/data/meshes/{hand,bunny00}.off
+} >>"$here/BENCHMARKS.md"
 echo "bench: appended to BENCHMARKS.md" >&2

@@ -4,7 +4,9 @@
 #include <CGAL/Complex_2_in_triangulation_3.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -805,7 +807,19 @@ BoolMesh union_all(std::vector<BoolMesh> parts) {
     next.reserve((parts.size() + 1) / 2);
     for (std::size_t i = 0; i + 1 < parts.size(); i += 2) {
       BoolMesh out;
-      const bool ok = PMP::corefine_and_compute_union(parts[i], parts[i + 1], out);
+      // Pieces that meet only along an edge or at a vertex (prisms of two cuts ending at one
+      // junction) have a non-manifold union, which corefinement refuses: the second piece is
+      // then moved by a tiny amount (10⁻⁷, 10⁻⁶, 10⁻⁵ of its size) so they overlap or part.
+      bool ok = PMP::corefine_and_compute_union(parts[i], parts[i + 1], out);
+      for (int attempt = 0; !ok && attempt < 3; ++attempt) {
+        const auto box = CGAL::Polygon_mesh_processing::bbox(parts[i + 1]);
+        const double size = std::hypot(box.xmax() - box.xmin(), box.ymax() - box.ymin(), box.zmax() - box.zmin());
+        const double step = std::pow(10.0, attempt - 7) * size;
+        const BoolKernel::Vector_3 shift(0.5377 * step, -0.3183 * step, 0.7808 * step);
+        for (auto v : parts[i + 1].vertices()) parts[i + 1].point(v) = parts[i + 1].point(v) + shift;
+        out.clear();
+        ok = PMP::corefine_and_compute_union(parts[i], parts[i + 1], out);
+      }
       FABKIT_ASSERT(ok, "union of cut pieces failed");
       next.push_back(std::move(out));
     }
@@ -1075,7 +1089,12 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
     std::vector<BoolMesh> cutters;
     for (auto piece : pieces) {
       for (Vec3& p : piece) p += shift;
-      cutters.push_back(convex_hull(piece));
+      // A hull of (nearly) coplanar sections is flat, not a solid, and cuts nothing.
+      BoolMesh hull = convex_hull(piece);
+      if (!CGAL::is_closed(hull) || hull.number_of_faces() < 4 ||
+          !(CGAL::to_double(PMP::volume(hull)) > 1e-9 * diagonal * diagonal * diagonal))
+        continue;
+      cutters.push_back(std::move(hull));
     }
     for (Mesh m : channels) {
       for (Vec3& p : m.positions) p += shift;
