@@ -20,7 +20,6 @@
 #include "flexmold/mold_solid.h"
 #include "flexmold/patches.h"
 #include "flexmold/remesh.h"
-#include <cstdlib>
 #include "flexmold/shell_sim.h"
 
 namespace fabkit::cli {
@@ -144,9 +143,6 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     auto stage = report.stage("cuts", &progress);
     CutOptimizerOptions o;
     o.max_stretch = args.max_stretch;
-    if (const char* e = std::getenv("FABKIT_FM_ABORT")) o.abort_percentile = std::atof(e);  // EXPERIMENT
-    if (const char* e = std::getenv("FABKIT_FM_ITERS")) o.sim.iterations = std::atoi(e);  // EXPERIMENT
-    if (const char* e = std::getenv("FABKIT_FM_BATCH")) o.batch = std::atoi(e);  // EXPERIMENT
     o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
     best = optimize_cuts(cast, sim, topology, initial, o);
     if (!best.initial_feasible)
@@ -245,6 +241,8 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["simulation_vertex_steps"] = best.simulation_vertex_steps;
   stats["simulation_seconds"] = best.simulation_seconds;
   stats["removals"] = best.removals;
+  stats["kept_cuts"] = {{"closed_piece", best.kept_closed}, {"stuck", best.kept_stuck},
+                        {"over_max_stretch", best.kept_over_stretch}};
   stats["cast_volume_ml"] = mold.stats.cast_volume_ml;
   stats["mold_volume_ml"] = mold.stats.mold_volume_ml;
   stats["inner_surface_hausdorff_mm"] = mold.stats.inner_surface_hausdorff_mm;

@@ -163,6 +163,7 @@ class Optimizer {
     State state = State::kUnevaluated;
     double key = -kInf;
     std::vector<double> face_max;  // kExact: per face of the merged piece
+    int why = 0;                   // kInfeasible: 1 closed piece, 2 stuck, 3 above max_stretch
   };
 
   void check_initial_patches(const PatchLayout& initial);
@@ -349,10 +350,12 @@ bool Optimizer::simulate_round() {
     if (ev.failed) {
       e.state = State::kInfeasible;
       e.key = kInf;
+      e.why = ev.simulated ? 2 : 1;
     } else if (ev.status == ExtractionStatus::kAborted) {
       ++result_.simulations_aborted;
       e.key = ev.max_stretch;  // a lower bound of the full simulation's score
       e.state = e.key > opt_.max_stretch ? State::kInfeasible : State::kLowerBound;
+      e.why = 3;
     } else {
       e.state = State::kExact;
       e.key = ev.max_stretch;
@@ -429,6 +432,11 @@ void Optimizer::greedy() {
 
 void Optimizer::finish() {
   result_.pieces = pieces_from_cuts(topology_, result_.cuts, result_.kept);
+  for (std::size_t q = 0; q < entries_.size(); ++q) {
+    if (!result_.kept[q] || entries_[q].state != State::kInfeasible) continue;
+    const int why = entries_[q].why;
+    (why == 1 ? result_.kept_closed : why == 2 ? result_.kept_stuck : result_.kept_over_stretch)++;
+  }
   result_.face_max_stretch.assign(mesh_.num_faces(), 1.0);
   result_.max_stretch = layout_max_stretch();
   for (int p = 0; p < result_.patches.patches; ++p) {

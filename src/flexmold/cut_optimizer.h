@@ -73,6 +73,9 @@ struct CutOptimizerResult {
   double simulation_vertex_steps = 0.0;  //!< Σ steps × piece vertices (cost measure)
   double simulation_seconds = 0.0;       //!< Σ wall time of the simulations (over threads)
   int removals = 0;             //!< polylines removed
+  //! Why the kept polylines stayed (greedy loop only): removing it leaves a piece with no border
+  //! (closed), one no simulation could take off (stuck), or one above max_stretch.
+  int kept_closed = 0, kept_stuck = 0, kept_over_stretch = 0;
   //! {removals, cut length (mm), max stretch of the layout}: history[0] is the initial layout,
   //! then one row after each removal (the curve of Fig. 4.20). Cut length never increases.
   std::vector<std::array<double, 3>> history;

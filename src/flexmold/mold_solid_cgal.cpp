@@ -671,9 +671,11 @@ std::vector<Vec3> refine_on_surface(const std::vector<Vec3>& pts, bool closed, c
   return out;
 }
 
+// `followed` receives each cut as the prisms follow it (refined onto the surface; closed cuts
+// without the repeated point).
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
                                           const ObjectField& field, const CutGeometry& g,
-                                          int& blind_sections) {
+                                          int& blind_sections, std::vector<std::vector<Vec3>>& followed) {
   std::vector<std::vector<Vec3>> pieces;
   const double min_step = std::max(0.25 * g.gap, 1e-3);
   for (const auto& raw : cuts) {
@@ -688,6 +690,8 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
       closed = true;
     }
     pts = refine_on_surface(pts, closed, field, g.gap, min_step);
+    followed.push_back(pts);
+    if (closed) followed.back().push_back(pts.front());
     const int n = static_cast<int>(pts.size());
     if (n < 2) continue;  // a cut shorter than the gap cuts nothing
     std::vector<std::array<Vec3, 4>> sections(n);
@@ -1070,8 +1074,9 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
   const CutGeometry geometry{options.cut_gap_mm,
                              std::tan(0.5 * options.cut_angle_deg * std::numbers::pi / 180.0),
                              options.cut_depth_mm, t, margin};
+  std::vector<std::vector<Vec3>> followed;
   const std::vector<std::vector<Vec3>> pieces =
-      cut_pieces(cuts, field, geometry, result.stats.blind_cut_sections);
+      cut_pieces(cuts, field, geometry, result.stats.blind_cut_sections, followed);
   result.stats.cut_pieces = static_cast<int>(pieces.size());
   std::vector<Mesh> channels;
   for (const VentChannel& ch : result.channels) channels.push_back(channel_mesh(ch));
@@ -1113,7 +1118,7 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
   result.stats.cast_volume_ml = signed_volume(object) / 1000.0;
   result.stats.mold_volume_ml = signed_volume(result.solid) / 1000.0;
   result.stats.inner_surface_hausdorff_mm = inner_surface_hausdorff(
-      object, field, result.solid, cuts, result.channels, options.cut_gap_mm);
+      object, field, result.solid, followed, result.channels, options.cut_gap_mm);
   result.stats.seconds_total = seconds_since(t_start);
   return result;
 }

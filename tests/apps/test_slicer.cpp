@@ -1,6 +1,6 @@
 // Slow end-to-end tests: a tiled texture block from `fabkit texture tile` and the mold from
 // `fabkit flexmold` slice in PrusaSlicer (Debian package prusa-slicer; its command line runs
-// headless, no X display needed).
+// headless, no X display needed); and the thesis Fig. 4.21 shapes as one-piece molds.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -83,17 +83,41 @@ TEST(Slicer, PrusaSlicerSlicesAFinelyMeshedBlock) {
 TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfHand) {
   if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed (apt-get install prusa-slicer)";
   const std::string d = testing::temp_dir();
-  // --resolution 40: ~2 min on a loaded 2-core machine (the default 60: ~3.7 min, and its mold.stl
-  // currently carries two floating fragments of < 0.01 mm³, PrusaSlicer number_of_parts = 3: a
-  // known mold-solid bug, not hidden here but reported to the flexmold owner).
+  // Defaults (~75 s on the 2-core machine): one piece (measured), so one part for the slicer.
   const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " + testing::model_path("hand") +
-                               " --resolution 40 --max-stretch 1.5 -o " + d + "/mold";
+                               " -o " + d + "/mold";
   ASSERT_EQ(shell(flexmold, d + "/flexmold.log"), 0) << slurp(d + "/flexmold.log");
   const auto stats = nlohmann::json::parse(slurp(d + "/mold/report.json"))["results"]["stats"];
-  EXPECT_GE(stats["final_pieces"].get<int>(), 1);
+  EXPECT_EQ(stats["final_pieces"].get<int>(), 1);
   EXPECT_LE(stats["max_stretch"].get<double>(), 1.5);
+  EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);
   expect_prusa_slicer_prints(d + "/mold/mold.stl", d);
 }
+
+// Thesis Fig. 4.21 at the defaults: simple shapes come off as one piece with a cut much shorter
+// than the initial layout's (measured 15 %, 24 %, 37 %), the genus-2 "eight" too.
+void expect_one_piece(const std::string& model) {
+  const std::string d = testing::temp_dir();
+  const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " + testing::model_path(model) +
+                               " -o " + d + "/mold";
+  ASSERT_EQ(shell(flexmold, d + "/flexmold.log"), 0) << slurp(d + "/flexmold.log");
+  const auto report = nlohmann::json::parse(slurp(d + "/mold/report.json"))["results"];
+  const auto& stats = report["stats"];
+  EXPECT_EQ(stats["final_pieces"].get<int>(), 1) << model;
+  EXPECT_LE(stats["max_stretch"].get<double>(), 1.5) << model;
+  EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05) << model;
+  const auto& history = report["cut_history"];
+  EXPECT_LT(history.back()["cut_length_mm"].get<double>(), 0.5 * history.front()["cut_length_mm"].get<double>())
+      << model;
+}
+
+TEST(FlexmoldShapes, SphereCylinderAndEightComeOffInOnePiece) {
+  for (const char* model : {"sphere", "cylinder", "eight"}) expect_one_piece(model);
+}
+
+// Not yet: the torus-like knot1 ends in 4 pieces at the defaults (every remaining removal goes
+// above --max-stretch 1.5 in simulation; 3 pieces at 2.0). Kept as the target (issue 5).
+TEST(FlexmoldShapes, DISABLED_KnotComesOffInOnePiece) { expect_one_piece("knot1"); }
 
 }  // namespace
 }  // namespace fabkit

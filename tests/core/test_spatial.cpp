@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -61,6 +62,56 @@ TEST(SpatialIndex, ClosestPointAndSignedDistanceOnSphere) {
   EXPECT_GT(outside, 10);
   EXPECT_NEAR(index.signed_distance(Vec3::Zero()), -(radius - gap), gap);
   EXPECT_EQ(index.signed_distance(sphere.positions[7]), 0.0);
+}
+
+// Brute force over every triangle (Ericson, Real-Time Collision Detection §5.1.5): the closest
+// distance from p to triangle abc.
+double triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (p - a).norm();
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (p - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + d1 / (d1 - d3) * ab)).norm();
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (p - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + d2 / (d2 - d6) * ac)).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (p - (b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b))).norm();
+  const double denom = 1 / (va + vb + vc);
+  return (p - (a + ab * vb * denom + ac * vc * denom)).norm();
+}
+
+TEST(SpatialIndex, HintedClosestPointIsTheTrueClosestPoint) {
+  // Whatever the hint (near, far, on the opposite side, invalid), the answer is the brute-force
+  // nearest point of the torus.
+  const Mesh torus = shapes::torus(3.0, 1.0, 32, 16);
+  const SpatialIndex index(torus);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coord(-5.0, 5.0);
+  std::uniform_int_distribution<int> face(0, torus.num_faces() - 1);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p(coord(rng), coord(rng), 0.5 * coord(rng));
+    double brute = std::numeric_limits<double>::infinity();
+    for (const Tri& t : torus.faces)
+      brute = std::min(brute, triangle_distance(p, torus.positions[t[0]], torus.positions[t[1]], torus.positions[t[2]]));
+    const int f = face(rng);
+    const ClosestPoint far_hint{face_centroid(torus, f), f, 0.0};
+    const ClosestPoint near_hint = index.closest_point(p + Vec3(0.01, -0.02, 0.01));
+    for (const ClosestPoint& hint : {far_hint, near_hint, ClosestPoint{Vec3::Zero(), -1, 0.0}}) {
+      const ClosestPoint cp = index.closest_point(p, hint);
+      EXPECT_NEAR(cp.distance, brute, 1e-9) << p.transpose();
+      ASSERT_GE(cp.face, 0);
+      EXPECT_NEAR(triangle_distance(p, torus.positions[torus.faces[cp.face][0]], torus.positions[torus.faces[cp.face][1]],
+                                    torus.positions[torus.faces[cp.face][2]]),
+                  brute, 1e-9);
+    }
+  }
 }
 
 TEST(SpatialIndex, RayCastHitsCubeFacesAtKnownDistance) {

@@ -125,6 +125,33 @@ std::vector<std::vector<Vec3>> equator_cut(const Mesh& sphere) {
   return cuts;
 }
 
+TEST(MoldSolid, ACoarseCutStillFollowsTheSurface) {
+  // Cut polylines arrive with their points on the surface but chords through it (simulation-mesh
+  // spacing). Here a meridian of a small sphere (r = 8 mm) given by 3 points 60° apart: its chords
+  // run 1.07 mm below the surface, where a prism spanning the chord would open the wall ~1.2 mm
+  // wide. The gap must stay 0.3 mm at the wall all along the arc.
+  const double r = 8, t = 2.5;
+  const Mesh sphere = shapes::icosphere(5, r);
+  auto on_meridian = [&](double lat_deg, double lateral_mm, double out_mm) {
+    const double lat = lat_deg * kPi / 180;
+    const Vec3 p(std::cos(lat), 0, std::sin(lat));
+    const Vec3 east(0, 1, 0);
+    const Vec3 q = (r + out_mm) * p + lateral_mm * east;
+    return Vec3((r + out_mm) * q.normalized());
+  };
+  const std::vector<std::vector<Vec3>> cuts{{on_meridian(-60, 0, 0), on_meridian(0, 0, 0), on_meridian(60, 0, 0)}};
+  const MoldSolid mold = build_mold_solid(sphere, cuts, no_vents());
+  expect_clean_solid(mold.solid);
+  const SpatialIndex solid(mold.solid);
+  for (const double lat : {-45.0, -30.0, -15.0, 15.0, 30.0, 45.0}) {
+    EXPECT_FALSE(solid.contains(on_meridian(lat, 0, 0.05))) << lat << "°: the gap is open";
+    EXPECT_TRUE(solid.contains(on_meridian(lat, 0.4, 0.05))) << lat << "°: wall 0.4 mm beside the cut";
+    EXPECT_TRUE(solid.contains(on_meridian(lat, -0.4, 0.05))) << lat << "°: wall 0.4 mm beside the cut";
+  }
+  EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
+  (void)t;
+}
+
 TEST(MoldSolid, EquatorCutOpensTheShellAlongTheGap) {
   const double r = 30, t = 2.5;
   const Mesh sphere = shapes::icosphere(4, r);
