@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/union_find.h"
 #include "core/sparse.h"
 
 namespace fabkit::flexmold {
@@ -32,21 +33,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // only aborted above max_stretch, where the exact value is not needed.
 constexpr int kMinScoresForAbort = 10;
 constexpr int kSubdivisionRounds = 3;  // a failing patch is split into 2, then 3, then 4 parts
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  int unite(int a, int b) {  // the smaller root survives
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    return std::min(a, b);
-  }
-};
 
 // Runs task(i), i in [0, n), on up to `threads` threads (this one included). Each task writes only
 // its own slot, so the outcome does not depend on the schedule; the exception of the lowest failing

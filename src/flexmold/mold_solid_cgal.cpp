@@ -34,6 +34,7 @@
 #include "core/error.h"
 #include "core/shapes.h"
 #include "core/spatial.h"
+#include "core/union_find.h"
 #include "core/validate.h"
 #include "flexmold/mold_solid.h"
 
@@ -906,9 +907,7 @@ std::vector<VentChannel> vent_channels(const Mesh& object, const ObjectField& fi
 // and the faces that collapse go.
 void weld_close_vertices(Mesh& m, double tolerance) {
   const int nv = m.num_vertices();
-  std::vector<int> parent(nv);
-  std::iota(parent.begin(), parent.end(), 0);
-  std::function<int(int)> root = [&](int v) { return parent[v] == v ? v : parent[v] = root(parent[v]); };
+  UnionFind sets(nv);
   auto cell = [&](const Vec3& p) {
     return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / tolerance)),
                                        static_cast<std::int64_t>(std::floor(p.y() / tolerance)),
@@ -924,15 +923,12 @@ void weld_close_vertices(Mesh& m, double tolerance) {
           const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
           if (it == grid.end()) continue;
           for (int w : it->second)
-            if (w < v && (m.positions[w] - m.positions[v]).norm() <= tolerance) {
-              const int a = root(v), b = root(w);
-              parent[std::max(a, b)] = std::min(a, b);
-            }
+            if (w < v && (m.positions[w] - m.positions[v]).norm() <= tolerance) sets.unite(v, w);
         }
   }
   std::vector<Tri> faces;
   for (Tri t : m.faces) {
-    for (int& v : t) v = root(v);
+    for (int& v : t) v = sets.find(v);
     if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) faces.push_back(t);
   }
   m.faces = std::move(faces);
@@ -943,27 +939,25 @@ void weld_close_vertices(Mesh& m, double tolerance) {
 // where two cuts meet at a sharp angle) would print as loose crumbs: they are dropped. Returns how
 // many were.
 int drop_fragments(Mesh& m, double min_volume) {
-  std::vector<int> parent(m.faces.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  std::function<int(int)> root = [&](int f) { return parent[f] == f ? f : parent[f] = root(parent[f]); };
+  UnionFind sets(m.num_faces());
   std::map<std::pair<int, int>, int> edge_face;
   for (int f = 0; f < m.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int a = m.faces[f][k], b = m.faces[f][(k + 1) % 3];
       const auto [it, fresh] = edge_face.emplace(std::minmax(a, b), f);
-      if (!fresh) parent[root(f)] = root(it->second);
+      if (!fresh) sets.unite(f, it->second);
     }
   std::unordered_map<int, double> volume;
   for (int f = 0; f < m.num_faces(); ++f) {
     const Tri& t = m.faces[f];
-    volume[root(f)] += m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]])) / 6.0;
+    volume[sets.find(f)] += m.positions[t[0]].dot(m.positions[t[1]].cross(m.positions[t[2]])) / 6.0;
   }
   int dropped = 0;
   for (const auto& [r, v] : volume) dropped += std::abs(v) < min_volume;
   if (dropped == 0) return 0;
   std::vector<Tri> faces;
   for (int f = 0; f < m.num_faces(); ++f)
-    if (std::abs(volume[root(f)]) >= min_volume) faces.push_back(m.faces[f]);
+    if (std::abs(volume[sets.find(f)]) >= min_volume) faces.push_back(m.faces[f]);
   m.faces = std::move(faces);
   remove_unreferenced_vertices(m);
   return dropped;

@@ -13,26 +13,12 @@
 #include <tuple>
 
 #include "core/error.h"
+#include "core/union_find.h"
 
 namespace fabkit::flexmold {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  // The smaller root survives, so a set is named by its smallest member.
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // The two faces of a manifold edge, or {-1, -1}.
 std::array<int, 2> edge_faces(const Topology& topology, int e) {
