@@ -256,9 +256,19 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   report.results()["cut_history"] = history;
   report.write(dir.file("report.json"));
   dir.commit();
+  std::string warning;
+  if (best.pieces.patches > 1)
+    warning += " — WARNING: " + std::to_string(best.pieces.patches) +
+               " pieces (every further cut removal stretched a piece above --max-stretch or left it stuck)";
+  if (mold.stats.inner_surface_hausdorff_mm > 0.05) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " — WARNING: the cavity wall departs up to %.2f mm from the object away from the cuts",
+                  mold.stats.inner_surface_hausdorff_mm);
+    warning += buf;
+  }
   progress.message(std::to_string(best.pieces.patches) + " piece(s), cut " + std::to_string(std::lround(cut_length_mm)) +
                    " mm, max stretch " + std::to_string(best.max_stretch) + ", " + std::to_string(mold.stats.air_vents) +
-                   " vent(s); wrote " + args.out + "/{mold.stl, mold.3mf, cuts.obj, preview.glb, report.json}");
+                   " vent(s)" + warning + "; wrote " + args.out + "/{mold.stl, mold.3mf, cuts.obj, preview.glb, report.json}");
   return 0;
 }
 
