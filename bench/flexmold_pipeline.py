@@ -9,6 +9,7 @@ Usage: flexmold_pipeline.py FABKIT REPETITIONS MODEL.off [MODEL.off ...] [-- EXT
 """
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -21,13 +22,17 @@ TARGET_MIB = 4096.0
 def run(fabkit, model, extra):
     out = tempfile.mkdtemp(prefix="fabkit-bench-")
     args = [fabkit, "-q", "flexmold", model, "-o", out + "/r"] + extra
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    err = proc.stderr.read().decode()
-    if status != 0:
-        sys.exit(f"{' '.join(args)} failed ({status}): {err}")
+    with tempfile.TemporaryFile() as errfile:
+        proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=errfile)
+        _, status, usage = os.wait4(proc.pid, 0)
+        errfile.seek(0)
+        err = errfile.read().decode()
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        sys.exit(f"{' '.join(args)} failed (exit {code}): {err}")
     with open(out + "/r/report.json") as f:
         report = json.load(f)
+    shutil.rmtree(out)
     return report, float(report["total_seconds"]), usage.ru_maxrss / 1024.0
 
 

@@ -247,25 +247,32 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["mold_volume_ml"] = mold.stats.mold_volume_ml;
   stats["inner_surface_hausdorff_mm"] = mold.stats.inner_surface_hausdorff_mm;
   stats["dropped_fragments"] = mold.stats.dropped_fragments;
+  stats["flat_cut_pieces"] = mold.stats.flat_cut_pieces;
   stats["boolean_retries"] = mold.stats.boolean_retries;
   stats["blind_cut_sections"] = mold.stats.blind_cut_sections;
   stats["repair_hausdorff_mm"] = repair.hausdorff_mm;
   Json history = Json::array();
   for (const auto& h : best.history) history.push_back({{"removals", h[0]}, {"cut_length_mm", h[1]}, {"max_stretch", h[2]}});
+  // Shortcomings the user must know about: on stderr and in report.json `warnings`.
+  Json warnings = Json::array();
+  if (best.pieces.patches > 1)
+    warnings.push_back(std::to_string(best.pieces.patches) + " pieces: removing any of the " +
+                       std::to_string(best.kept_closed + best.kept_stuck + best.kept_over_stretch) +
+                       " remaining cuts leaves a piece above --max-stretch (" + std::to_string(best.kept_over_stretch) +
+                       "), stuck (" + std::to_string(best.kept_stuck) + ") or closed (" + std::to_string(best.kept_closed) + ")");
+  if (mold.stats.inner_surface_hausdorff_mm > 0.05) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the cavity wall departs up to %.2f mm from the object away from the cuts",
+                  mold.stats.inner_surface_hausdorff_mm);
+    warnings.push_back(std::string(buf));
+  }
+  report.results()["warnings"] = warnings;
   report.results()["stats"] = stats;
   report.results()["cut_history"] = history;
   report.write(dir.file("report.json"));
   dir.commit();
   std::string warning;
-  if (best.pieces.patches > 1)
-    warning += " — WARNING: " + std::to_string(best.pieces.patches) +
-               " pieces (every further cut removal stretched a piece above --max-stretch or left it stuck)";
-  if (mold.stats.inner_surface_hausdorff_mm > 0.05) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, " — WARNING: the cavity wall departs up to %.2f mm from the object away from the cuts",
-                  mold.stats.inner_surface_hausdorff_mm);
-    warning += buf;
-  }
+  for (const auto& w : warnings) warning += " — WARNING: " + w.get<std::string>();
   progress.message(std::to_string(best.pieces.patches) + " piece(s), cut " + std::to_string(std::lround(cut_length_mm)) +
                    " mm, max stretch " + std::to_string(best.max_stretch) + ", " + std::to_string(mold.stats.air_vents) +
                    " vent(s)" + warning + "; wrote " + args.out + "/{mold.stl, mold.3mf, cuts.obj, preview.glb, report.json}");

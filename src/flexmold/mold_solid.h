@@ -38,6 +38,7 @@ struct MoldStats {
   int cut_pieces = 0;                     //!< convex prism pieces unioned into the cuts
   int blind_cut_sections = 0;  //!< cut cross-sections stopped short of the outer surface, where
                                //!< the shell is pinched against another part of the object
+  int flat_cut_pieces = 0;     //!< cut hulls skipped as flat (coplanar sections, no volume)
   int dropped_fragments = 0;   //!< crumbs (< 1e-4 of the mold's volume) left between cutters, removed
   int boolean_retries = 0;     //!< booleans redone with a larger general-position shift
   int blocked_vents = 0;       //!< channels with no clear way out within 45° of up (cut along up

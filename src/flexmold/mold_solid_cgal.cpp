@@ -28,6 +28,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 
@@ -672,8 +673,8 @@ std::vector<Vec3> refine_on_surface(const std::vector<Vec3>& pts, bool closed, c
   return out;
 }
 
-// `followed` receives each cut as the prisms follow it (refined onto the surface; closed cuts
-// without the repeated point).
+// `followed` receives each cut as the prisms follow it (refined onto the surface; a closed cut
+// ends with its first point again).
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
                                           const ObjectField& field, const CutGeometry& g,
                                           int& blind_sections, std::vector<std::vector<Vec3>>& followed) {
@@ -905,7 +906,15 @@ std::vector<VentChannel> vent_channels(const Mesh& object, const ObjectField& fi
 // than `tolerance` (the caller: 2e-7 D, a few float ulps; 1e-6 D already welded thin cut tips
 // into self-intersections on hand) become one (union over a grid of that cell size, the lowest index's position)
 // and the faces that collapse go.
-void weld_close_vertices(Mesh& m, double tolerance) {
+void weld_close_vertices(Mesh& m, double tolerance, const Mesh& shell) {
+  // Only pairs with a vertex the boolean created: two input vertices that close are the input's
+  // (they passed its checks) and would collapse the same way in every retry.
+  std::set<std::array<double, 3>> original;
+  for (const Vec3& p : shell.positions) original.insert({p.x(), p.y(), p.z()});
+  auto is_original = [&](int v) {
+    const Vec3& p = m.positions[v];
+    return original.count({p.x(), p.y(), p.z()}) > 0;
+  };
   const int nv = m.num_vertices();
   UnionFind sets(nv);
   auto cell = [&](const Vec3& p) {
@@ -923,7 +932,8 @@ void weld_close_vertices(Mesh& m, double tolerance) {
           const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
           if (it == grid.end()) continue;
           for (int w : it->second)
-            if (w < v && (m.positions[w] - m.positions[v]).norm() <= tolerance) sets.unite(v, w);
+            if (w < v && (m.positions[w] - m.positions[v]).norm() <= tolerance && !(is_original(v) && is_original(w)))
+              sets.unite(v, w);
         }
   }
   std::vector<Tri> faces;
@@ -979,7 +989,7 @@ std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, d
     FABKIT_ASSERT(ok, "subtracting the cuts and vents from the shell failed");
     m = to_mesh(out);
   }
-  weld_close_vertices(m, weld_tolerance);
+  weld_close_vertices(m, weld_tolerance, shell);
   fragments = drop_fragments(m, 1e-4 * std::abs(signed_volume(m)));
   InfoOptions check;
   check.self_intersections = true;
@@ -1088,11 +1098,16 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
     std::vector<BoolMesh> cutters;
     for (auto piece : pieces) {
       for (Vec3& p : piece) p += shift;
-      // A hull of (nearly) coplanar sections is flat, not a solid, and cuts nothing.
+      // A hull of coplanar sections is flat, not a solid, and cuts nothing (measured against the
+      // piece's own size: a short piece at a crease is small but real).
       BoolMesh hull = convex_hull(piece);
+      const auto box = PMP::bbox(hull);
+      const double size = std::hypot(box.xmax() - box.xmin(), box.ymax() - box.ymin(), box.zmax() - box.zmin());
       if (!CGAL::is_closed(hull) || hull.number_of_faces() < 4 ||
-          !(CGAL::to_double(PMP::volume(hull)) > 1e-9 * diagonal * diagonal * diagonal))
+          !(CGAL::to_double(PMP::volume(hull)) > 1e-9 * size * size * size)) {
+        if (attempt == 0) ++result.stats.flat_cut_pieces;
         continue;
+      }
       cutters.push_back(std::move(hull));
     }
     for (Mesh m : channels) {

@@ -716,9 +716,7 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
   EXPECT_LE(stats["max_stretch"].get<double>(), max_stretch);
   EXPECT_GE(stats["air_vents"].get<int>(), 1);  // the pour hole at least
   EXPECT_GE(stats["simulations"].get<int>(), stats["initial_patches"].get<int>());
-  EXPECT_LE(stats["simulations_aborted"].get<int>(), stats["simulations"].get<int>());
-  EXPECT_GE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.0);
-  EXPECT_LT(stats["inner_surface_hausdorff_mm"].get<double>(), 0.1);  // the cavity is the object
+  EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);  // the bound
   // A closed sphere cannot be peeled off without a cut.
   const double cut_mm = stats["cut_length_mm"].get<double>();
   EXPECT_GT(cut_mm, 0.0);

@@ -130,7 +130,7 @@ TEST(MoldSolid, ACoarseCutStillFollowsTheSurface) {
   // spacing). Here a meridian of a small sphere (r = 8 mm) given by 3 points 60° apart: its chords
   // run 1.07 mm below the surface, where a prism spanning the chord would open the wall ~1.2 mm
   // wide. The gap must stay 0.3 mm at the wall all along the arc.
-  const double r = 8, t = 2.5;
+  const double r = 8;
   const Mesh sphere = shapes::icosphere(5, r);
   auto on_meridian = [&](double lat_deg, double lateral_mm, double out_mm) {
     const double lat = lat_deg * kPi / 180;
@@ -149,7 +149,6 @@ TEST(MoldSolid, ACoarseCutStillFollowsTheSurface) {
     EXPECT_TRUE(solid.contains(on_meridian(lat, -0.4, 0.05))) << lat << "°: wall 0.4 mm beside the cut";
   }
   EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
-  (void)t;
 }
 
 TEST(MoldSolid, EquatorCutOpensTheShellAlongTheGap) {
