@@ -76,26 +76,12 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     report.parameters()[k] = v;
 
   const Mesh input = read_input(args.mesh, args.size, report, progress);
-  Mesh object;
   RepairSummary repair;
-  {
-    auto stage = report.stage("validate", &progress);
-    RepairOptions options;
-    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
-    object = prepare_input(input, args.mesh, mode, &repair, options);
-    InfoOptions info_options;
-    info_options.self_intersections = false;
-    const MeshInfo info = mesh_info(object, info_options);
-    if (info.components != 1)
-      throw InputError(args.mesh + ": " + std::to_string(info.components) +
-                       " separate components; a one-piece mold needs one closed surface (split the model first)");
-  }
-  report.results()["repair"] = to_json(repair);
-  Vec3 lo = object.positions[0], hi = lo;
-  for (const Vec3& p : object.positions) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
+  const Mesh object = prepare_one_component(input, args.mesh, mode,
+                                            "a one-piece mold needs one closed surface (split the model first)",
+                                            report, progress, repair);
+  const BBox box = bounding_box(object);
+  const Vec3 lo = box.min, hi = box.max;
   const double diagonal = (hi - lo).norm();
 
   // Simulation mesh and initial patches.

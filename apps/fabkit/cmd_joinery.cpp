@@ -89,21 +89,10 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
            {"repair", args.repair}})
     report.parameters()[k] = v;
 
-  Mesh mesh = read_input(args.mesh, args.size, report, progress);
   RepairSummary repair;
-  {
-    auto stage = report.stage("validate", &progress);
-    RepairOptions options;
-    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
-    mesh = prepare_input(mesh, args.mesh, mode, &repair, options);
-    InfoOptions info_options;
-    info_options.self_intersections = false;
-    const MeshInfo info = mesh_info(mesh, info_options);
-    if (info.components != 1)
-      throw InputError(args.mesh + ": " + std::to_string(info.components) +
-                       " separate components; joinery builds one connected structure (split the model first)");
-  }
-  report.results()["repair"] = to_json(repair);
+  Mesh mesh = prepare_one_component(read_input(args.mesh, args.size, report, progress), args.mesh, mode,
+                                    "joinery builds one connected structure (split the model first)", report,
+                                    progress, repair);
 
   // Pieces and joints.
   Structure structure;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/mesh.h"
+#include "core/repair.h"
 #include "core/report.h"
 
 namespace fabkit::cli {
@@ -34,5 +35,11 @@ double length_option(const std::string& text, const std::string& name);
 //! What every mesh command does first: records the input (path, SHA-256) in the report, reads it
 //! (stage "read") and, if `size` is not empty, rescales it so its largest extent is that length.
 Mesh read_input(const std::string& path, const std::string& size, Report& report, Progress& progress);
+
+//! Stage "validate" of the pipelines: prepare_input (repair or refuse per `mode`), then refuse a
+//! mesh of several components with "PATH: N separate components; `why`". Records the repair in
+//! report.results()["repair"].
+Mesh prepare_one_component(const Mesh& input, const std::string& path, RepairMode mode, const std::string& why,
+                           Report& report, Progress& progress, RepairSummary& repair);
 
 }  // namespace fabkit::cli
