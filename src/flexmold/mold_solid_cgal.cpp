@@ -673,6 +673,85 @@ std::vector<Vec3> refine_on_surface(const std::vector<Vec3>& pts, bool closed, c
   return out;
 }
 
+// The cut layout's polylines meet at junctions (exactly shared end points: the same simulation
+// vertex). Where only two meet, the prisms of their end sections would cross each other at a
+// shallow angle right at the cavity wall — the same configuration for any shift of the cutters,
+// which breaks the rounded boolean (measured on a torus: 121 self-intersections in every retry) —
+// so the two become one polyline, whose section there follows the averaged tangent. Where three or
+// more meet, each is extended by 0.3 gap along its end tangent, so that its end face
+// lies inside the grooves of the others (whose half-width there is ≥ gap/2) instead of on their
+// walls. Ends that meet nothing (slit tips) stay as they are.
+std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<Vec3>>& cuts, double gap) {
+  using Key = std::array<double, 3>;
+  auto key = [](const Vec3& p) { return Key{p.x(), p.y(), p.z()}; };
+  std::vector<std::vector<Vec3>> lines;
+  for (const auto& c : cuts)
+    if (c.size() >= 2) lines.push_back(c);
+  std::map<Key, std::vector<int>> ends;  // point → 2·line + end (0 front, 1 back)
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    if (key(lines[i].front()) == key(lines[i].back())) continue;  // already closed
+    ends[key(lines[i].front())].push_back(2 * i);
+    ends[key(lines[i].back())].push_back(2 * i + 1);
+  }
+  // Chain through the degree-2 junctions.
+  std::vector<char> used(lines.size(), 0);
+  auto partner = [&](int end) {  // the other line end at this end's point, if exactly two meet
+    const Vec3& p = end % 2 ? lines[end / 2].back() : lines[end / 2].front();
+    const std::vector<int>& at = ends[key(p)];
+    if (at.size() != 2) return -1;
+    return at[0] == end ? at[1] : at[0];
+  };
+  std::vector<std::vector<Vec3>> out;
+  for (int start = 0; start < static_cast<int>(lines.size()); ++start) {
+    if (used[start]) continue;
+    // Walk back from the front to the chain's first line (or around a loop back to start).
+    int line = start, front_end = 2 * start;
+    for (int guard = 0; guard < static_cast<int>(lines.size()); ++guard) {
+      const int q = partner(front_end);
+      if (q < 0 || q / 2 == start) break;
+      line = q / 2;
+      front_end = q % 2 ? 2 * line : 2 * line + 1;  // the far end of that line
+    }
+    std::vector<Vec3> chain;
+    int cur = line;
+    bool reversed = front_end % 2 == 1;
+    while (cur >= 0 && !used[cur]) {
+      used[cur] = 1;
+      std::vector<Vec3> pts = lines[cur];
+      if (reversed) std::reverse(pts.begin(), pts.end());
+      chain.insert(chain.end(), chain.empty() ? pts.begin() : pts.begin() + 1, pts.end());
+      const int back_end = reversed ? 2 * cur : 2 * cur + 1;
+      const int q = partner(back_end);
+      if (q < 0) break;
+      cur = q / 2;
+      reversed = q % 2 == 1;
+      if (used[cur]) {  // a loop: close it
+        if (key(chain.back()) != key(chain.front())) chain.push_back(chain.front());
+        break;
+      }
+    }
+    out.push_back(std::move(chain));
+  }
+  // Extend the ends at junctions of three or more.
+  for (auto& pts : out) {
+    if (key(pts.front()) == key(pts.back())) continue;
+    for (int side = 0; side < 2; ++side) {
+      const Vec3& p = side ? pts.back() : pts.front();
+      const auto it = ends.find(key(p));
+      if (it == ends.end() || it->second.size() < 3) continue;
+      const Vec3& q = side ? pts[pts.size() - 2] : pts[1];
+      const Vec3 d = p - q;
+      if (!(d.norm() > 0.0)) continue;
+      const Vec3 tip = p + 0.3 * gap * d.normalized();
+      if (side)
+        pts.push_back(tip);
+      else
+        pts.insert(pts.begin(), tip);
+    }
+  }
+  return out;
+}
+
 // `followed` receives each cut as the prisms follow it (refined onto the surface; a closed cut
 // ends with its first point again).
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
@@ -680,7 +759,7 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
                                           int& blind_sections, std::vector<std::vector<Vec3>>& followed) {
   std::vector<std::vector<Vec3>> pieces;
   const double min_step = std::max(0.25 * g.gap, 1e-3);
-  for (const auto& raw : cuts) {
+  for (const auto& raw : join_at_junctions(cuts, g.gap)) {
     std::vector<Vec3> pts;
     for (const Vec3& q : raw) {
       if (!q.allFinite()) throw InputError("cut polyline: a point is not finite");

@@ -222,6 +222,46 @@ TEST(MoldSolid, OpenCutAndCrossingCutsStayClean) {
   EXPECT_TRUE(solid.contains((r + 1) * Vec3(-1, 0, 1).normalized()));  // not cut there
 }
 
+TEST(MoldSolid, CutsMeetingEndToEndOnATorusStayClean) {
+  // The cut layout arrives as polylines between junctions. Here the inner equator of a torus comes
+  // as two halves meeting end to end at both ends (5.6° apart, as a layout's neighbouring border
+  // polylines do), and a third polyline, up the tube, starts at one of those junctions. Their end
+  // sections there used to cross right at the cavity wall in the same way whatever the cutters'
+  // shift, and every retry of the boolean came out self-intersecting (a torus mold of the CLI
+  // failed so). The mold must be clean and open along all three.
+  const double big = 36, small = 14;
+  const int nu = 64, nv = 32;
+  const Mesh torus = shapes::torus(big, small, nu, nv);
+  auto ring = [&](int i) {  // inner equator vertex i (v = π)
+    const double u = 2 * kPi * i / nu;
+    return Vec3((big - small) * std::cos(u), (big - small) * std::sin(u), 0);
+  };
+  auto tube = [&](int j) {  // tube circle at u = 0, v = π + 2π j / nv
+    const double v = kPi + 2 * kPi * j / nv;
+    return Vec3(big + small * std::cos(v), 0, small * std::sin(v));
+  };
+  std::vector<Vec3> first, second, up;
+  for (int i = 0; i <= nu / 2; ++i) first.push_back(ring(i));
+  for (int i = nu / 2; i <= nu; ++i) second.push_back(ring(i % nu));
+  for (int j = 0; j <= nv / 4; ++j) up.push_back(tube(j));  // from ring(0) to the top of the tube
+  const MoldSolid mold = build_mold_solid(torus, {first, second, up}, no_vents());
+  dump(mold.solid, "torus-junctions");
+  expect_clean_solid(mold.solid);
+  const SpatialIndex solid(mold.solid);
+  const double t = 2.5;
+  for (int i : {3, 17, 31, 33, 47, 63}) {  // the gap is open all around the inner equator
+    const double u = 2 * kPi * (i + 0.5) / nu;
+    EXPECT_FALSE(solid.contains((big - small - 0.5 * t) * Vec3(std::cos(u), std::sin(u), 0))) << i;
+    const Vec3 beside = (big - small - 0.05) * Vec3(std::cos(u), std::sin(u), 0) + Vec3(0, 0, 0.5);
+    EXPECT_TRUE(solid.contains(beside)) << i << ": wall beside the cut";
+  }
+  for (int j : {1, 4, 7}) {  // and up the tube
+    const double v = kPi + 2 * kPi * (j + 0.5) / nv;
+    EXPECT_FALSE(solid.contains(Vec3(big + (small + 0.5 * t) * std::cos(v), 0, (small + 0.5 * t) * std::sin(v)))) << j;
+  }
+  EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
+}
+
 void expect_channels_open(const MoldSolid& mold, const Mesh& object) {
   const SpatialIndex solid(mold.solid), cavity(object), outer(mold.outer);
   for (const VentChannel& ch : mold.channels) {
