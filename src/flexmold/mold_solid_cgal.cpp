@@ -674,13 +674,13 @@ std::vector<Vec3> refine_on_surface(const std::vector<Vec3>& pts, bool closed, c
 }
 
 // The cut layout's polylines meet at junctions (exactly shared end points: the same simulation
-// vertex). Where only two meet, the prisms of their end sections would cross each other at a
-// shallow angle right at the cavity wall — the same configuration for any shift of the cutters,
+// vertex). Where only two meet nearly in line, the prisms of their end sections would cross each
+// other at a shallow angle right at the cavity wall — the same configuration for any shift of the cutters,
 // which breaks the rounded boolean (measured on a torus: 121 self-intersections in every retry) —
 // so the two become one polyline, whose section there follows the averaged tangent. Where three or
 // more meet, each is extended by 0.3 gap along its end tangent, so that its end face
 // lies inside the grooves of the others (whose half-width there is ≥ gap/2) instead of on their
-// walls. Ends that meet nothing (slit tips) stay as they are.
+// walls. Ends that meet nothing (slit tips) or meet at a corner stay as they are.
 std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<Vec3>>& cuts, double gap) {
   using Key = std::array<double, 3>;
   auto key = [](const Vec3& p) { return Key{p.x(), p.y(), p.z()}; };
@@ -695,11 +695,21 @@ std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<V
   }
   // Chain through the degree-2 junctions.
   std::vector<char> used(lines.size(), 0);
-  auto partner = [&](int end) {  // the other line end at this end's point, if exactly two meet
+  auto away = [&](int end) {  // unit direction from the end point into its line
+    const std::vector<Vec3>& l = lines[end / 2];
+    return Vec3(end % 2 ? Vec3(l[l.size() - 2] - l.back()) : Vec3(l[1] - l.front())).normalized();
+  };
+  // The other line end at this end's point, if exactly two meet and the lines go on nearly
+  // straight (turn ≤ 30°): a sharp corner inside one polyline would get a section along the
+  // bisector, wide open across the cut (measured on hand: the wall nicked 0.69 mm), so lines
+  // meeting at a corner keep their own end sections.
+  auto partner = [&](int end) {
     const Vec3& p = end % 2 ? lines[end / 2].back() : lines[end / 2].front();
     const std::vector<int>& at = ends[key(p)];
     if (at.size() != 2) return -1;
-    return at[0] == end ? at[1] : at[0];
+    const int other = at[0] == end ? at[1] : at[0];
+    if (!(away(end).dot(away(other)) < -std::cos(30.0 * std::numbers::pi / 180.0))) return -1;
+    return other;
   };
   std::vector<std::vector<Vec3>> out;
   for (int start = 0; start < static_cast<int>(lines.size()); ++start) {
