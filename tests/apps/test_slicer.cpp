@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/io/mesh_io.h"
+#include "core/shapes.h"
 #include "testing.h"
 
 namespace fabkit {
@@ -96,10 +98,10 @@ TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfHand) {
 
 // Thesis Fig. 4.21 at the defaults: simple shapes come off as one piece with a cut much shorter
 // than the initial layout's (measured 15 %, 24 %, 37 %), the genus-2 "eight" too.
-void expect_one_piece(const std::string& model) {
+void expect_one_piece(const std::string& model, const std::string& path = "") {
   const std::string d = testing::temp_dir();
-  const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " + testing::model_path(model) +
-                               " -o " + d + "/mold";
+  const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " +
+                               (path.empty() ? testing::model_path(model) : path) + " -o " + d + "/mold";
   ASSERT_EQ(shell(flexmold, d + "/flexmold.log"), 0) << slurp(d + "/flexmold.log");
   const auto report = nlohmann::json::parse(slurp(d + "/mold/report.json"))["results"];
   const auto& stats = report["stats"];
@@ -113,6 +115,14 @@ void expect_one_piece(const std::string& model) {
 
 TEST(FlexmoldShapes, SphereCylinderAndEightComeOffInOnePiece) {
   for (const char* model : {"sphere", "cylinder", "eight"}) expect_one_piece(model);
+}
+
+// Thesis Fig. 4.21's torus: a procedural one (R = 30, r = 12, 64 × 32 quads), scaled to 100 mm.
+// Measured: 1 piece, 1639 → 544 mm of cut, stretch 1.49, 43 removals.
+TEST(FlexmoldShapes, ProceduralTorusComesOffInOnePiece) {
+  const std::string path = testing::temp_dir() + "/torus.off";
+  write_mesh(shapes::torus(30, 12, 64, 32), path);
+  expect_one_piece("torus", path);
 }
 
 // Not yet: the torus-like knot1 ends in 4 pieces at the defaults (every remaining removal goes
