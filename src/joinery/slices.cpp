@@ -174,8 +174,11 @@ Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness
   const Vec2 dir = sign * Vec2(joint.direction.dot(slice.plane.u), joint.direction.dot(slice.plane.v)).normalized();
   // Eq. 3.1's λ is narrower than the band the other plate actually crosses at oblique joints
   // (τ(1 + cos α)/sin α, see plate_crossing_width), so a rigid sheet would jam: cut the wider.
+  // Plus two Clipper units a side: the booleans round every corner to 1/kClipperUnitsPerMm, which
+  // would leave the cut slit up to ~2e-6 mm narrower than required (measured on hand).
   const double half = 0.5 * std::max(slit_width(joint.angle_rad, thickness_mm),
-                                     plate_crossing_width(joint.angle_rad, thickness_mm));
+                                     plate_crossing_width(joint.angle_rad, thickness_mm)) +
+                      2.0 / kClipperUnitsPerMm;
   const Vec2 side(-dir.y(), dir.x());
   // Out through the boundary across the slit's whole width (an edge oblique to the slit leaves a
   // corner otherwise): the farthest exit, along the centre line and both sides, of the material

@@ -469,7 +469,7 @@ TEST(Cli, JoineryWaffleOnHandWritesSheetsAssemblyAndPreview) {
   // The sweep check finds the baseline's known flaw: crossings shorter than 2τ get no slit and
   // multi-part sections jam; measured 5 of 24 on hand (issue 4 note). Guard against worse.
   EXPECT_LE(stats["blocked_insertions"].get<int>(), 0.25 * stats["pieces"].get<double>());
-  EXPECT_GE(stats["min_slit_margin_mm"].get<double>(), -1e-3);
+  EXPECT_GE(stats["min_slit_margin_mm"].get<double>(), 0.0);  // report.json promises ≥ 0
   EXPECT_TRUE(fs::exists(out + "/assembly.html"));
   // Every joint appears as a mate on both of its pieces; pieces plug only onto earlier steps.
   int mates = 0;
@@ -513,7 +513,7 @@ TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
   EXPECT_LE(stats["blocked_insertions"].get<int>(), 0.1 * pieces);
   EXPECT_EQ(stats["pieces_without_joint"].get<int>(), 0);
   EXPECT_LE(stats["pieces_cut_apart_by_slits"].get<int>(), 2);  // measured 2 (very oblique head slits)
-  EXPECT_GE(stats["min_slit_margin_mm"].get<double>(), -1e-3);
+  EXPECT_GE(stats["min_slit_margin_mm"].get<double>(), 0.0);  // report.json promises ≥ 0
   EXPECT_GT(stats["isoperimetric_number"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(out + "/assembly.html"));
   EXPECT_TRUE(fs::exists(out + "/sheets/sheet-01.svg"));
