@@ -47,6 +47,7 @@ fabkit_add_test(test_slice_graph joinery/test_slice_graph.cpp fast fabkit_joiner
 fabkit_add_test(test_field_structure joinery/test_field_structure.cpp fast fabkit_joinery)
 fabkit_add_test(test_regularize joinery/test_regularize.cpp fast fabkit_joinery)
 fabkit_add_test(test_insertion joinery/test_insertion.cpp fast fabkit_joinery)
+fabkit_add_test(test_assembly joinery/test_assembly.cpp fast fabkit_joinery)
 fabkit_add_test(test_isoperimetric joinery/test_isoperimetric.cpp fast fabkit_joinery)
 fabkit_add_test(test_assembly_html joinery/test_assembly_html.cpp fast fabkit_joinery)
 fabkit_add_test(test_patches flexmold/test_patches.cpp fast fabkit_flexmold)

@@ -434,11 +434,18 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
     collisions.push_back({{"step", c.step + 1}, {"piece", parts[c.piece].name}, {"hits", parts[c.other].name},
                           {"overlap_mm2", c.overlap_mm2}});
   report.results()["collisions"] = collisions;
+  Json blocked = Json::array();
+  for (const InsertionPlan::Blocked& b : plan.blocked_pieces)
+    blocked.push_back({{"step", b.step + 1},
+                       {"piece", parts[b.piece].name},
+                       {"reason", b.cut_apart ? "slits cut it or a piece it plugs onto apart along every direction tried"
+                                              : "collides along every direction tried (collisions)"}});
+  report.results()["blocked"] = blocked;
   report.write(dir.file("report.json"));
   dir.commit();
   std::string warning;
   if (components != 1) warning += " — WARNING: " + std::to_string(components) + " separate groups of pieces";
-  if (plan.blocked) warning += " — WARNING: " + std::to_string(plan.blocked) + " insertions collide (report.json collisions)";
+  if (plan.blocked) warning += " — WARNING: " + std::to_string(plan.blocked) + " insertions blocked (report.json blocked, collisions)";
   progress.message(std::to_string(n_pieces) + " pieces from " + std::to_string(n_sources) + " slices, " +
                    std::to_string(structure.joints.size()) + " joints on " + std::to_string(packing.sheets) +
                    " sheet(s)" + warning + "; wrote " + args.out +

@@ -97,7 +97,14 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
     };
     bool ok = false;
     std::vector<Collision> first_hits;
+    std::vector<std::vector<Collision>> escapes;  // hit sets of the directions tried (see InsertionPlan)
+    const auto joined_to_p = [&](int q) {
+      for (const Joint& j : s.joints)
+        if ((j.a == p && j.b == q) || (j.b == p && j.a == q)) return true;
+      return false;
+    };
     Vec3 first_choice = Vec3::Zero();
+    std::vector<std::pair<Vec3, std::vector<int>>> tried;  // colliding directions, the pieces hit
     for (size_t c = 0; c < candidates.size() && !ok; ++c) {
       const Vec3 d = candidates[c];
       if (choose) {
@@ -117,45 +124,70 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
         first_choice = d;
         for (const StepCollision& h : hits) first_hits.push_back({k, p, ids[h.other], h.overlap_mm2});
       }
-      // A slit that cuts the piece apart (a sweep sideways) is no better than a collision.
-      ok = hits.empty() && region_pieces(moving.material).size() == 1;
+      // A slit that cuts the piece apart (a sweep sideways), or cuts apart a piece it plugs onto
+      // (whose slit side this direction decides), is no better than a collision.
+      bool whole = region_pieces(moving.material).size() == 1;
+      for (int e : out) whole = whole && region_pieces(material(s, s.joints[e].b, known, thickness_mm)).size() == 1;
+      ok = hits.empty() && whole;
+      if (!hits.empty() && whole) {
+        tried.push_back({d, {}});
+        for (const StepCollision& h : hits) tried.back().second.push_back(ids[h.other]);
+      }
+      if (!ok && whole && choose) {
+        std::vector<Collision> escape;
+        for (const StepCollision& h : hits) {
+          if (joined_to_p(ids[h.other])) {
+            escape.clear();
+            break;
+          }
+          escape.push_back({k, p, ids[h.other], h.overlap_mm2});
+        }
+        if (!escape.empty()) escapes.push_back(std::move(escape));
+      }
       if (ok && c > 0) ++plan.reoriented;
     }
-    if (!ok && choose) {
-      // Fix by cutting a clearance (beyond the thesis' Fig. 3.6 widening): along the least
-      // divergent slide, cut out of the piece everything the standing plates it hits sweep
-      // through; kept if the piece stays one part, keeps every joint and then slides free.
-      orient(first_choice);
-      MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), first_choice};
+    // Fix by cutting a clearance (beyond the thesis' Fig. 3.6 widening): along a slide that
+    // collided (least divergent first), cut out of the piece everything the standing plates it
+    // hits sweep through; kept if the piece stays one part, keeps every joint and then slides
+    // free. (Along a slide that hits the piece's own mate, the clearance takes the joint.)
+    const Polygons2 before = s.slices[p].region;
+    for (size_t t = 0; t < tried.size() && !ok && choose; ++t) {
+      const Vec3 d = tried[t].first;
+      orient(d);
+      MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), d};
       moving.travel_mm = slide_length(s, p, out, thickness_mm);
       Polygons2 clearance;
-      for (const Collision& c : first_hits) {
-        const MovingPiece other{s.slices[c.other].plane, material(s, c.other, known, thickness_mm), Vec3::Zero()};
+      for (int q : tried[t].second) {
+        const MovingPiece other{s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()};
         for (Polygon2& ring : swept_footprint(moving, other, thickness_mm)) clearance.push_back(std::move(ring));
       }
-      const Polygons2 before = s.slices[p].region;
-      if (!clearance.empty()) {
-        s.slices[p].region = polygon_difference(before, offset_polygons(polygon_union(clearance, {}), 0.1));
-        bool keeps = region_pieces(s.slices[p].region).size() == 1;
-        for (const Joint& j : s.joints)
-          if (j.a == p || j.b == p) keeps = keeps && region_contains(s.slices[p].region, s.slices[p].plane.to_2d(j.middle()));
-        moving.material = material(s, p, known, thickness_mm);
-        if (keeps && region_pieces(moving.material).size() == 1) {
-          std::vector<MovingPiece> others;
-          for (int q : standing) others.push_back({s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()});
-          ok = sweep_collisions(moving, others, thickness_mm).empty();
-        }
-        if (ok) ++plan.clearance_cuts;
-        else s.slices[p].region = before;
+      if (clearance.empty()) continue;
+      s.slices[p].region = polygon_difference(before, offset_polygons(polygon_union(clearance, {}), 0.1));
+      bool keeps = region_pieces(s.slices[p].region).size() == 1;
+      for (const Joint& j : s.joints)
+        if (j.a == p || j.b == p) keeps = keeps && region_contains(s.slices[p].region, s.slices[p].plane.to_2d(j.middle()));
+      moving.material = material(s, p, known, thickness_mm);
+      if (keeps && region_pieces(moving.material).size() == 1) {
+        std::vector<MovingPiece> others;
+        for (int q : standing) others.push_back({s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()});
+        ok = sweep_collisions(moving, others, thickness_mm).empty();
+      }
+      if (ok) {
+        ++plan.clearance_cuts;
+        if (t > 0) ++plan.reoriented;
+      } else {
+        s.slices[p].region = before;
       }
     }
     if (!ok) {
       // Keep the least divergent choice and report it.
       ++plan.blocked;
+      plan.blocked_pieces.push_back({k, p, tried.empty()});
       if (choose) {
         orient(first_choice);
       }
       plan.collisions.insert(plan.collisions.end(), first_hits.begin(), first_hits.end());
+      for (std::vector<Collision>& e : escapes) plan.escapes.push_back(std::move(e));
     }
     placed[p] = 1;
     standing.push_back(p);
@@ -176,32 +208,70 @@ InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>&
   bool improved = true;
   while (improved && plan.blocked > 0 && trials < max_trials) {
     improved = false;
-    // Candidate moves for each collision: the blocked piece just before the piece it passes
-    // through (if everything it plugs onto is still earlier), or that piece just after it (if
-    // nothing that plugs onto that piece comes before).
+    // Candidate moves for each escape (a direction of a blocked piece that only hits pieces it
+    // is not joined to), when the blocked piece does not depend on them (no chain of plugging
+    // leads from it to one of them): either the blocked piece, with whatever it depends on that
+    // comes after the earliest of them, moves (in order) to just before that one; or they, with
+    // whatever depends on them and comes before the blocked piece, move (in order) to just after
+    // it. Both orders keep every piece after the pieces it plugs onto. Escapes with fewer, smaller
+    // hits first; duplicate orders once.
+    const auto pos = [&](int v) { return static_cast<int>(std::find(order.begin(), order.end(), v) - order.begin()); };
+    // Marks v and everything reachable from it through `next` (heads: what v depends on; tails:
+    // what depends on v) among the positions [lo, hi].
+    const auto closure = [&](const std::vector<std::vector<int>>& next, const std::vector<int>& from, int lo, int hi) {
+      std::vector<char> in(order.size(), 0);
+      std::vector<int> stack;
+      for (int v : from)
+        if (!in[v]) in[v] = 1, stack.push_back(v);
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int w : next[v]) {
+          const int at = pos(w);
+          if (!in[w] && at >= lo && at <= hi) in[w] = 1, stack.push_back(w);
+        }
+      }
+      return in;
+    };
+    // The order with the marked pieces taken out and put back, in order, before position `at`
+    // of the original order (or after it, with `after`).
+    const auto moved_order = [&](const std::vector<char>& marked, int at, bool after) {
+      std::vector<int> m, block;
+      for (int v : order)
+        if (marked[v]) block.push_back(v);
+      for (int k = 0; k < static_cast<int>(order.size()); ++k) {
+        if (k == at && !after) m.insert(m.end(), block.begin(), block.end());
+        if (!marked[order[k]]) m.push_back(order[k]);
+        if (k == at && after) m.insert(m.end(), block.begin(), block.end());
+      }
+      return m;
+    };
+    std::vector<std::vector<Collision>> escapes = plan.escapes;
+    const auto cost = [](const std::vector<Collision>& e) {
+      double a = 0.0;
+      for (const Collision& c : e) a += c.overlap_mm2;
+      return std::make_pair(e.size(), a);
+    };
+    std::stable_sort(escapes.begin(), escapes.end(), [&](const auto& x, const auto& y) { return cost(x) < cost(y); });
     std::vector<std::vector<int>> moves;
-    for (const Collision& c : plan.collisions) {
-      const auto pos = [&](int v) { return static_cast<int>(std::find(order.begin(), order.end(), v) - order.begin()); };
-      const int at_other = pos(c.other), at_piece = pos(c.piece);
-      bool joined = false;
-      for (int h : heads[c.piece]) joined = joined || h == c.other;
-      if (joined) continue;
-      bool free = true;
-      for (int h : heads[c.piece]) free = free && pos(h) < at_other;
-      if (free) {
-        std::vector<int> m = order;
-        m.erase(m.begin() + at_piece);
-        m.insert(m.begin() + at_other, c.piece);
-        moves.push_back(std::move(m));
+    const auto add = [&moves](std::vector<int> m) {
+      if (std::find(moves.begin(), moves.end(), m) == moves.end()) moves.push_back(std::move(m));
+    };
+    for (const std::vector<Collision>& e : escapes) {
+      const int piece = e.front().piece, at_piece = pos(piece);
+      int first = at_piece;
+      std::vector<int> others;
+      for (const Collision& c : e) {
+        first = std::min(first, pos(c.other));
+        others.push_back(c.other);
       }
-      free = true;
-      for (int t : tails[c.other]) free = free && pos(t) > at_piece;
-      if (free) {
-        std::vector<int> m = order;
-        m.erase(m.begin() + at_other);
-        m.insert(m.begin() + at_piece, c.other);  // now right after the blocked piece
-        moves.push_back(std::move(m));
-      }
+      const std::vector<char> needs = closure(heads, {piece}, first, at_piece);     // piece and what it needs
+      const std::vector<char> needing = closure(tails, others, first, at_piece);  // they and what needs them
+      bool independent = true;
+      for (size_t v = 0; v < order.size(); ++v) independent = independent && !(needs[v] && needing[v]);
+      if (!independent) continue;
+      add(moved_order(needs, first, false));
+      add(moved_order(needing, at_piece, true));
     }
     for (const std::vector<int>& candidate : moves) {
       if (trials++ >= max_trials) break;

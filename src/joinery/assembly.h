@@ -17,6 +17,18 @@ struct InsertionPlan {
   //! opposite sense, because that one collided.
   int reoriented = 0;
   std::vector<Collision> collisions;  //!< of the chosen insertions (step = index in order)
+  struct Blocked {
+    int step = 0, piece = 0;
+    //! True if, along every direction tried, its slits cut it, or a piece it plugs onto, into
+    //! several parts (it may then have no collision listed); false if every direction that leaves
+    //! them whole collides.
+    bool cut_apart = false;
+  };
+  std::vector<Blocked> blocked_pieces;
+  //! For each blocked piece, one entry per direction tried whose sweep leaves the piece whole and
+  //! hits only standing pieces it is not joined to: those hits. Placing the piece before them
+  //! (or them after it) frees that direction; plan_insertions_reordering tries it.
+  std::vector<std::vector<Collision>> escapes;
   int reordered = 0;                  //!< pieces moved earlier in the order to avoid a collision
   int clearance_cuts = 0;             //!< pieces trimmed where a standing plate sweeps through them
 };
@@ -27,19 +39,22 @@ struct InsertionPlan {
 //! smallest), orients its joints so that their direction has a positive component along it (the
 //! open ends of its slits lead as it slides onto the heads), widens its slits
 //! (Fig. 3.6, see slit_rectangle) and sweeps it into the standing pieces (insertion_collisions);
-//! keeps the first that does not collide. If none is free, cuts out of the piece the region the
-//! standing plates it hits sweep through (its least divergent slide), if it stays one part with
-//! all its joints. Without `choose` the given insertions are only checked.
+//! keeps the first that does not collide and cuts neither the piece nor those it plugs onto apart.
+//! If none is free, along each direction that collided (least divergent first) cuts out of the
+//! piece the region the standing plates it hits sweep through, and keeps the first cut that
+//! leaves it one part with all its joints and slides free. Without `choose` the given insertions
+//! are only checked.
 //! Pieces that plug onto nothing are placed (insertion zero) and checked where they stand.
 //! The checks use the standing pieces' slits known at that step; later slits only remove
 //! material, so a verdict of no collision stays true for the parts as cut.
 InsertionPlan plan_insertions(Structure& structure, const std::vector<int>& order, double thickness_mm, bool choose);
 
 //! plan_insertions with `choose`, then repairs by reordering (at most `max_trials` re-plans): for a
-//! blocked piece that passes through a standing piece it is not joined to, either the blocked
-//! piece moves to just before that piece (when everything it plugs onto is still earlier) or
-//! that piece to just after it (when nothing plugging onto it comes earlier); a move is kept
-//! if fewer insertions are blocked. `order` is updated.
+//! blocked piece whose sweep along some direction (its chosen one or another it tried, see
+//! InsertionPlan::escapes) passes only through standing pieces it is not joined to, either the
+//! blocked piece moves to just before the earliest of them (when everything it plugs onto is
+//! still earlier) or they move, in their order, to just after it (when nothing plugging onto them
+//! comes earlier); a move is kept if fewer insertions are blocked. `order` is updated.
 InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>& order, double thickness_mm,
                                          int max_trials = 16);
 

@@ -509,10 +509,14 @@ TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
   const double pieces = stats["pieces"].get<double>();
   EXPECT_GE(stats["perfect_fits_after"].get<int>(), 0.6 * pieces);
   EXPECT_LE(stats["divergence_over_45_after"].get<int>(), 0.03 * pieces);
-  // Target 0 blocked insertions is not reached yet (measured 4 of 48): guard against worse.
-  EXPECT_LE(stats["blocked_insertions"].get<int>(), 0.1 * pieces);
+  // Zero blocked insertions: every piece slides in free of the standing ones (the sweep of
+  // insertion.h), after reordering, reorienting or clearance cuts; nothing listed as blocked.
+  EXPECT_EQ(stats["blocked_insertions"].get<int>(), 0);
+  EXPECT_EQ(stats["collisions"].get<int>(), 0);
+  EXPECT_TRUE(report["results"]["blocked"].empty());
+  EXPECT_TRUE(report["results"]["collisions"].empty());
   EXPECT_EQ(stats["pieces_without_joint"].get<int>(), 0);
-  EXPECT_LE(stats["pieces_cut_apart_by_slits"].get<int>(), 2);  // measured 2 (very oblique head slits)
+  EXPECT_EQ(stats["pieces_cut_apart_by_slits"].get<int>(), 0);
   EXPECT_GE(stats["min_slit_margin_mm"].get<double>(), 0.0);  // report.json promises ≥ 0
   EXPECT_GT(stats["isoperimetric_number"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(out + "/assembly.html"));
