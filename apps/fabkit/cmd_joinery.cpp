@@ -208,8 +208,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
                       {"seconds_structure", seconds(t1, t2)}};
     }
   }
-  const int n_pieces = static_cast<int>(structure.slices.size());
-  if (n_pieces == 0) throw InfeasibleError(args.mesh + ": no slice plane meets the solid");
+  if (structure.slices.empty()) throw InfeasibleError(args.mesh + ": no slice plane meets the solid");
   if (args.method == "waffle") {
     std::vector<char> seen;
     for (const Slice& sl : structure.slices) {
@@ -221,11 +220,22 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
 
   // Insertion directions, slit orientation and the sweep check of every insertion.
   InsertionPlan plan;
+  CutApartSplit cut_apart;
   {
     auto stage = report.stage("insertions", &progress);
     plan = args.method == "field" ? plan_insertions_reordering(structure, order, thickness, 4)
                                   : plan_insertions(structure, order, thickness, false);
+    // Pieces that their slits cut apart become one piece per part, and the insertions are planned
+    // again (the parts have fewer joints, so their slits widen less).
+    for (int round = 0; round < 3 && args.method == "field"; ++round) {
+      const CutApartSplit split = split_cut_apart_pieces(structure, order, thickness, 2 * thickness * thickness);
+      if (split.split == 0) break;
+      cut_apart.split += split.split;
+      cut_apart.dropped += split.dropped;
+      plan = plan_insertions_reordering(structure, order, thickness, 4);
+    }
   }
+  const int n_pieces = static_cast<int>(structure.slices.size());
   std::vector<int> step_of(n_pieces, 0);
   for (size_t k = 0; k < order.size(); ++k) step_of[order[k]] = static_cast<int>(k) + 1;
   // Connectivity of the pieces (joints join them).
@@ -407,6 +417,8 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   stats["widened_slits"] = margin.widened;
   stats["pieces_without_joint"] = floating_pieces;
   stats["pieces_cut_apart_by_slits"] = broken_pieces;
+  stats["cut_apart_pieces_split"] = cut_apart.split;
+  stats["cut_apart_parts_dropped"] = cut_apart.dropped;
   stats["sheets"] = packing.sheets;
   stats["sheet_usage"] = packing.usage;
   stats["cut_length_m"] = cut_length / 1000.0;

@@ -94,7 +94,9 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
         }
       }
       s.slices[p].insertion = d;
+      s.slices[p].travel_mm = slide_length(s, p, out, thickness_mm);
     };
+    if (!choose) s.slices[p].travel_mm = slide_length(s, p, out, thickness_mm);
     bool ok = false;
     std::vector<Collision> first_hits;
     std::vector<std::vector<Collision>> escapes;  // hit sets of the directions tried (see InsertionPlan)
@@ -112,7 +114,7 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       }
       for (int e : out) known[e] = 1;
       MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), s.slices[p].insertion};
-      moving.travel_mm = slide_length(s, p, out, thickness_mm);
+      moving.travel_mm = s.slices[p].travel_mm;
       std::vector<MovingPiece> others;
       std::vector<int> ids;
       for (int q : standing) {
@@ -155,7 +157,7 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       const Vec3 d = tried[t].first;
       orient(d);
       MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), d};
-      moving.travel_mm = slide_length(s, p, out, thickness_mm);
+      moving.travel_mm = s.slices[p].travel_mm;
       Polygons2 clearance;
       for (int q : tried[t].second) {
         const MovingPiece other{s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()};
@@ -288,6 +290,115 @@ InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>&
   }
   plan.reordered = moved;
   return plan;
+}
+
+namespace {
+
+int components(const Structure& s) {
+  std::vector<int> parent(s.slices.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  const auto find = [&parent](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Joint& j : s.joints) parent[find(j.a)] = find(j.b);
+  int count = 0;
+  for (size_t i = 0; i < parent.size(); ++i) count += find(static_cast<int>(i)) == static_cast<int>(i);
+  return count;
+}
+
+// split_cut_apart_pieces for the pieces with split[i] set (their parts in parts[i]).
+Structure split_pieces(const Structure& s, const std::vector<Polygons2>& cut, const std::vector<char>& split,
+                       double min_area_mm2, std::vector<int>& order, int* dropped) {
+  const int n = static_cast<int>(s.slices.size());
+  Structure next;
+  std::vector<std::vector<int>> now(n);
+  for (int i = 0; i < n; ++i) {
+    if (!split[i]) {
+      now[i].push_back(static_cast<int>(next.slices.size()));
+      next.slices.push_back(s.slices[i]);
+      continue;
+    }
+    for (Polygons2& part : region_pieces(cut[i])) {
+      if (std::abs(signed_area(part)) < min_area_mm2) {
+        ++*dropped;
+        continue;
+      }
+      Slice piece = s.slices[i];
+      piece.source = piece.source >= 0 ? piece.source : piece.id;
+      piece.region = std::move(part);
+      now[i].push_back(static_cast<int>(next.slices.size()));
+      next.slices.push_back(std::move(piece));
+    }
+  }
+  // The part of piece i keeping material beside the joint: a's slit runs from the middle towards
+  // +direction, b's towards −direction, so a keeps the line just before the middle, b just after.
+  const auto holder = [&](int i, const Joint& j, double side) {
+    if (!split[i]) return now[i][0];
+    const double eps = std::min(0.5, 0.25 * j.length());
+    const Vec3 x = j.middle() + side * eps * j.direction.normalized();
+    for (int q : now[i])
+      if (region_contains(next.slices[q].region, next.slices[q].plane.to_2d(x))) return q;
+    return -1;
+  };
+  std::vector<int> joints_of(next.slices.size(), 0);
+  std::vector<Joint> joints;
+  for (const Joint& j : s.joints) {
+    const int a = holder(j.a, j, -1.0), b = holder(j.b, j, 1.0);
+    if (a < 0 || b < 0) continue;
+    Joint k = j;
+    k.a = a;
+    k.b = b;
+    joints.push_back(k);
+    ++joints_of[a];
+    ++joints_of[b];
+  }
+  // Drop the parts without a joint; renumber.
+  std::vector<int> id(next.slices.size(), -1);
+  Structure out;
+  for (size_t q = 0; q < next.slices.size(); ++q) {
+    if (joints_of[q] == 0) {
+      ++*dropped;
+      continue;
+    }
+    id[q] = static_cast<int>(out.slices.size());
+    out.slices.push_back(next.slices[q]);
+    out.slices.back().id = id[q];
+  }
+  for (Joint& j : joints) {
+    j.a = id[j.a];
+    j.b = id[j.b];
+    out.joints.push_back(j);
+  }
+  std::vector<int> new_order;
+  for (int v : order)
+    for (int q : now[v])
+      if (id[q] >= 0) new_order.push_back(id[q]);
+  order = std::move(new_order);
+  return out;
+}
+
+}  // namespace
+
+CutApartSplit split_cut_apart_pieces(Structure& s, std::vector<int>& order, double thickness_mm, double min_area_mm2) {
+  CutApartSplit result;
+  const std::vector<Polygons2> cut = slit_regions(s, thickness_mm);
+  const int n = static_cast<int>(s.slices.size());
+  const int before = components(s);
+  // Greedily, piece by piece: a split is kept unless it cuts the structure into more groups
+  // (a piece that bridges two groups through different parts stays as it is).
+  std::vector<char> split(n, 0);
+  for (int i = 0; i < n; ++i) {
+    if (region_pieces(cut[i]).size() <= 1) continue;
+    split[i] = 1;
+    std::vector<int> o = order;
+    int dropped = 0;
+    if (components(split_pieces(s, cut, split, min_area_mm2, o, &dropped)) > before) split[i] = 0;
+  }
+  for (char c : split) result.split += c;
+  if (result.split == 0) return result;
+  s = split_pieces(s, cut, split, min_area_mm2, order, &result.dropped);
+  return result;
 }
 
 SlitMargin slit_margin(const Structure& s, const std::vector<Polygons2>& regions, double thickness_mm) {

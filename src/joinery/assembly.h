@@ -58,6 +58,22 @@ InsertionPlan plan_insertions(Structure& structure, const std::vector<int>& orde
 InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>& order, double thickness_mm,
                                          int max_trials = 16);
 
+struct CutApartSplit {
+  int split = 0;    //!< pieces that their slits cut into several parts, now one piece per part
+  int dropped = 0;  //!< parts left without a joint (or under the minimum area), dropped
+};
+
+//! Beyond the thesis (its splits, §3.5.3–3.5.6, act before the slits exist): a piece whose slits,
+//! as planned, cut it into several parts would fall apart on the laser cutter. Each such piece
+//! becomes one piece per part (the part with its slits cut, same plane and source); each of its
+//! joints goes to the part holding the joint line just beside the slit's closed end, on the side
+//! where that piece keeps its material; parts holding no joint, or smaller than `min_area_mm2`,
+//! are dropped. A piece is left as it is if splitting it would cut the structure into more groups
+//! of joined pieces (its parts bridge them). In `order` the parts take the piece's place, so every
+//! piece still comes after the pieces it plugs onto. Insertions must be planned again afterwards.
+CutApartSplit split_cut_apart_pieces(Structure& structure, std::vector<int>& order, double thickness_mm,
+                                     double min_area_mm2 = 1.0);
+
 struct SlitMargin {
   double min_margin_mm = 0.0;  //!< least (gap across the slit − λ of eq. 3.1) over all slits
   int slits = 0;               //!< slits measured (two per joint)

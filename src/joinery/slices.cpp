@@ -199,14 +199,15 @@ Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness
     Vec2 ins(slice.insertion.dot(slice.plane.u), slice.insertion.dot(slice.plane.v));
     if (ins.norm() > 1e-9 && std::abs(cross2(ins.normalized(), dir)) > 1e-9) {
       ins.normalize();  // at 90° or more the sweep runs sideways: the slit cuts the piece apart
-      // Sweep of b's plate relative to a (thesis Fig. 3.6): far enough to leave a's region.
+      // Sweep of b's plate relative to a (thesis Fig. 3.6) over a's slide, or far enough to
+      // leave a's region.
       Vec2 lo = m, hi = m;
       for (const Polygon2& ring : slice.region)
         for (const Vec2& q : ring) {
           lo = lo.cwiseMin(q);
           hi = hi.cwiseMax(q);
         }
-      const double far = (hi - lo).norm() + t_end + overshoot_mm;
+      const double far = slice.travel_mm > 0 ? slice.travel_mm + overshoot_mm : (hi - lo).norm() + t_end + overshoot_mm;
       std::vector<Vec2> pts = r;
       for (const Vec2& q : r) pts.push_back(q + far * ins);
       r = convex_hull(pts);

@@ -38,6 +38,10 @@ struct Slice {
   //! onto others; zero: it is placed, nothing moves through its slits. Its slits of joints that
   //! are not parallel to it are widened to let the other plate pass (thesis Fig. 3.6).
   Vec3 insertion = Vec3::Zero();
+  //! Length (mm) of that final straight slide (insertion.h, MovingPiece::travel_mm): it starts that
+  //! far back and is brought there freely. Its widened slits cover the other plates' sweep over
+  //! this length; 0: over the whole piece.
+  double travel_mm = 0.0;
 };
 
 struct Joint {
@@ -79,9 +83,11 @@ double slit_width(double angle_rad, double thickness_mm);
 //! far past the boundary it extends. For the plugged slice a with an insertion direction that is
 //! not parallel to the joint (divergence, eq. 3.2), the slit is widened trapezoidally (thesis
 //! §3.3.2, Fig. 3.6): it is the region swept by b's plate, relative to a, while a slides along
-//! its insertion direction — the convex hull of the rectangle and its translate far along the
-//! insertion direction (narrow at the joint's middle, opening towards the edge). a's insertion
-//! must have a positive component along joint.direction.
+//! its insertion direction — the convex hull of the rectangle and its translate by the slide's
+//! length (slice.travel_mm; 0: far enough to leave the piece) along the insertion direction
+//! (narrow at the joint's middle, opening towards the edge). Sweeping farther than the slide
+//! would cut material the other plate never passes through, and can cut a curved ribbon apart.
+//! a's insertion must have a positive component along joint.direction.
 Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness_mm, double overshoot_mm = 1.0);
 
 

@@ -1,6 +1,7 @@
 // Slow end-to-end tests: a tiled texture block from `fabkit texture tile` and the mold from
 // `fabkit flexmold` slice in PrusaSlicer (Debian package prusa-slicer; its command line runs
-// headless, no X display needed); and the thesis Fig. 4.21 shapes as one-piece molds.
+// headless, no X display needed); the thesis Fig. 4.21 shapes as one-piece molds; and `fabkit
+// joinery` on the bunny scan (bunny00), which needs its reordering, clearance cuts and splits.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -128,6 +129,28 @@ TEST(FlexmoldShapes, ProceduralTorusComesOffInOnePiece) {
 // Not yet: the torus-like knot1 ends in 4 pieces at the defaults (every remaining removal goes
 // above --max-stretch 1.5 in simulation; 3 pieces at 2.0). Kept as the target (issue 5).
 TEST(FlexmoldShapes, DISABLED_KnotComesOffInOnePiece) { expect_one_piece("knot1"); }
+
+// bunny00 at the defaults (about 20 s): every insertion slides free, no piece falls apart on the
+// laser cutter, one connected structure. Measured: 62 pieces, 2 of them parts of pieces their
+// slits cut apart (split_cut_apart_pieces).
+TEST(JoineryScan, Bunny00AssemblesWithoutBlockedOrBrokenPieces) {
+  const std::string d = testing::temp_dir();
+  const std::string joinery =
+      std::string(FABKIT_BINARY) + " joinery -q " + testing::model_path("bunny00") + " -o " + d + "/j";
+  ASSERT_EQ(shell(joinery, d + "/joinery.log"), 0) << slurp(d + "/joinery.log");
+  const auto report = nlohmann::json::parse(slurp(d + "/j/report.json"))["results"];
+  const auto& stats = report["stats"];
+  EXPECT_EQ(stats["blocked_insertions"].get<int>(), 0);
+  EXPECT_TRUE(report["blocked"].empty());
+  EXPECT_TRUE(report["collisions"].empty());
+  EXPECT_EQ(stats["pieces_cut_apart_by_slits"].get<int>(), 0);
+  EXPECT_EQ(stats["pieces_without_joint"].get<int>(), 0);
+  EXPECT_TRUE(stats["connected"].get<bool>());
+  EXPECT_TRUE(stats["acyclic"].get<bool>());
+  EXPECT_EQ(stats["double_intersections_left"].get<int>(), 0);
+  EXPECT_EQ(stats["improper_intersections_left"].get<int>(), 0);
+  EXPECT_GE(stats["min_slit_margin_mm"].get<double>(), 0.0);
+}
 
 }  // namespace
 }  // namespace fabkit

@@ -9,10 +9,12 @@
 //
 // Every verdict is checked independently of the planner: the final slit outlines are swept again
 // with insertion_collisions (insertion.h), P must stay one part, and the joint's middle must still
-// be material.
+// be material. Then the widened slit's area against the closed form of a rectangle's sweep, and
+// pieces that their slits cut apart, split into one piece per part (split_cut_apart_pieces).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "joinery/assembly.h"
 
@@ -142,6 +144,112 @@ TEST(Assembly, BlockedPiecesSayWhy) {
   EXPECT_FALSE(plan.blocked_pieces[0].cut_apart);
   ASSERT_FALSE(plan.collisions.empty());
   EXPECT_EQ(plan.collisions[0].other, kH);  // reported along the least divergent slide
+}
+
+// A widened slit (thesis Fig. 3.6) is the sweep of the other plate's band over the slide: the
+// Minkowski sum of the w × ℓ slit rectangle with the segment t = (T + overshoot)·d, whose area is
+// wℓ + |t|·(ℓ·|sin φ| + w·|cos φ|), φ the angle between d and the joint line.
+TEST(Assembly, WidenedSlitSweepsOnlyAsFarAsTheSlide) {
+  Structure s = c_ribbon(-55, -40);
+  Slice& p = s.slices[kP];
+  p.region = {rect(-50, 0, 50, 40)};  // the upper bar alone: the slit runs 20 mm from the middle up
+  Joint j = s.joints[0];
+  j.direction = Vec3::UnitZ();
+  std::swap(j.start, j.end);
+  const double area0 = signed_area(slit_rectangle(p, j, kTau));  // not widened: insertion zero
+  const double l = 20 + 1.0, w = area0 / l;                     // overshoot 1 mm past the edge
+  EXPECT_NEAR(w, kTau, 1e-3);
+  const double phi = 30 * 3.14159265358979323846 / 180;
+  p.insertion = Vec3(std::sin(phi), 0, std::cos(phi));
+  for (const double travel : {10.0, 25.0}) {
+    p.travel_mm = travel;
+    const double t = travel + 1.0;
+    EXPECT_NEAR(signed_area(slit_rectangle(p, j, kTau)), w * l + t * (l * std::sin(phi) + w * std::cos(phi)), 1e-6)
+        << "travel " << travel;
+  }
+  p.travel_mm = 0;  // unknown slide: swept out of the piece, farther than 100 mm
+  EXPECT_GT(signed_area(slit_rectangle(p, j, kTau)), w * l + 100 * (l * std::sin(phi) + w * std::cos(phi)));
+}
+
+// A piece cut in two by its own widened slit: P slides down at 20° off its joint with H over an
+// unknown length, so the slit's sweep runs on through the lower bar and cuts its left end off.
+// That end holds P's joint with G (plane x = −30). K (plane z = −3, y ∈ [−20, −5]) joins G to a
+// tab of H, so splitting P keeps the structure in one group.
+Structure cut_apart_ribbon(bool bridge) {
+  Structure s = c_ribbon(-55, -40);
+  s.slices.resize(2);  // H and X; X is replaced by G
+  const double a = 20 * 3.14159265358979323846 / 180;
+  Slice p = c_ribbon(-55, -40).slices[kP];
+  p.insertion = Vec3(std::sin(a), 0, -std::cos(a));
+  s.slices[kX] = {kX, plane(Vec3(-30, 0, 0), Vec3::UnitY(), Vec3::UnitZ()), {rect(-20, -20, 20, 0)}, -1, Vec3::Zero()};
+  s.slices.push_back(p);
+  Joint g;  // P plugs onto G along −z over the lower bar's height
+  g.a = kP;
+  g.b = kX;
+  g.start = Vec3(-30, 0, -6);
+  g.end = Vec3(-30, 0, -14);
+  g.direction = -Vec3::UnitZ();
+  g.angle_rad = 3.14159265358979323846 / 2;
+  s.joints.push_back(g);
+  if (bridge) {
+    s.slices[kH].region = polygon_union({rect(-50, 0, 50, 40), rect(-20, -5, -5, 0.5)}, {});
+    s.slices.push_back({3, plane(Vec3(0, 0, -3), Vec3::UnitX(), Vec3::UnitY()), {rect(-40, -20, 10, -5)}, -1, Vec3::Zero()});
+    for (const int head : {kH, kX}) {
+      Joint k;  // K plugs onto H's tab and onto G, along y
+      k.a = 3;
+      k.b = head;
+      k.start = Vec3(head == kH ? 0 : -30, -20, -3);
+      k.end = Vec3(head == kH ? 0 : -30, -5, -3);
+      k.direction = Vec3::UnitY();
+      k.angle_rad = 3.14159265358979323846 / 2;
+      s.joints.push_back(k);
+    }
+  }
+  return s;
+}
+
+TEST(Assembly, PiecesCutApartByTheirSlitsBecomeOnePiecePerPart) {
+  Structure s = cut_apart_ribbon(true);
+  ASSERT_EQ(region_pieces(slit_regions(s, kTau)[kP]).size(), 2u);
+  std::vector<int> order = {kH, kX, 3, kP};
+  const double area = signed_area(slit_regions(s, kTau)[kP]);
+  const CutApartSplit split = split_cut_apart_pieces(s, order, kTau);
+  EXPECT_EQ(split.split, 1);
+  EXPECT_EQ(split.dropped, 0);
+  ASSERT_EQ(s.slices.size(), 5u);
+  // The two parts take P's place at the end of the order; their joints: H with the upper bar
+  // (which holds the joint's middle, z = 20), G with the lower bar's left end (x = −30).
+  ASSERT_EQ(order.size(), 5u);
+  EXPECT_EQ(std::vector<int>(order.begin(), order.begin() + 2), (std::vector<int>{kH, kX}));
+  EXPECT_NEAR(std::abs(s.slices[order[2]].plane.normal().z()), 1.0, 1e-12);  // K, renumbered after the parts
+  const std::vector<Polygons2> cut = slit_regions(s, kTau);
+  double parts_area = 0;
+  for (const int q : {order[3], order[4]}) {
+    EXPECT_EQ(region_pieces(cut[q]).size(), 1u);
+    parts_area += signed_area(cut[q]);
+    int joints = 0;
+    for (const Joint& j : s.joints)
+      if (j.a == q) {
+        ++joints;
+        const Vec2 x = s.slices[q].plane.to_2d(j.middle());
+        EXPECT_TRUE(x.y() > 0 ? j.b == kH : j.b == kX) << "part " << q << " holds the joint at " << x.transpose();
+        EXPECT_NEAR(x.x(), j.b == kH ? 0 : -30, 1e-9);
+      }
+    EXPECT_EQ(joints, 1);
+  }
+  EXPECT_NEAR(parts_area, area, 1e-6);  // nothing lost: the parts are the cut piece
+  EXPECT_EQ(s.joints.size(), 4u);
+}
+
+TEST(Assembly, ASplitThatWouldCutTheStructureInTwoIsNotMade) {
+  // Without K, P is the only link between H and G: its parts would fall into two groups.
+  Structure s = cut_apart_ribbon(false);
+  ASSERT_EQ(region_pieces(slit_regions(s, kTau)[kP]).size(), 2u);
+  std::vector<int> order = {kH, kX, kP};
+  const CutApartSplit split = split_cut_apart_pieces(s, order, kTau);
+  EXPECT_EQ(split.split, 0);
+  EXPECT_EQ(s.slices.size(), 3u);
+  EXPECT_EQ(order, (std::vector<int>{kH, kX, kP}));
 }
 
 }  // namespace
