@@ -434,12 +434,11 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       fits += d <= 1e-9;
       over += d > 3.14159265358979323846 / 4 + 1e-12;
     }
-    if (args.method == "waffle") {
-      stats["perfect_fits_after"] = fits;
-      stats["divergence_over_45_after"] = over;
-    }
+    for (const auto& [k, v] : method_stats.items()) stats[k] = v;
+    // Over the pieces as cut (after the splits of pieces cut apart by their slits).
+    stats["perfect_fits_after"] = fits;
+    stats["divergence_over_45_after"] = over;
   }
-  for (const auto& [k, v] : method_stats.items()) stats[k] = v;
   report.results()["stats"] = stats;
   Json collisions = Json::array();
   for (const Collision& c : plan.collisions)
