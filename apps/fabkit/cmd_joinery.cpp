@@ -223,11 +223,10 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   CutApartSplit cut_apart;
   {
     auto stage = report.stage("insertions", &progress);
-    plan = args.method == "field" ? plan_insertions_reordering(structure, order, thickness, 4)
-                                  : plan_insertions(structure, order, thickness, false);
+    plan = plan_insertions_reordering(structure, order, thickness, 4);
     // Pieces that their slits cut apart become one piece per part, and the insertions are planned
     // again (the parts have fewer joints, so their slits widen less).
-    for (int round = 0; round < 3 && args.method == "field"; ++round) {
+    for (int round = 0; round < 3; ++round) {
       const CutApartSplit split = split_cut_apart_pieces(structure, order, thickness, 2 * thickness * thickness);
       if (split.split == 0) break;
       cut_apart.split += split.split;
@@ -352,8 +351,10 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
       std::string how;
       if (slice.insertion.isZero())
         how = onto.empty() ? "place it (the next pieces plug onto it)" : "place it";
-      else if (args.method == "waffle")
+      else if (args.method == "waffle" && slice.insertion.normalized().z() < -0.9999)
         how = "lower it from above onto the standing pieces (slits open downwards)";
+      else if (args.method == "waffle" && slice.insertion.normalized().z() > 0.9999)
+        how = "raise it from below onto the standing pieces (slits open upwards)";
       else
         how = "slide it onto the listed steps along insertion_direction";
       if (args.method == "waffle" && slice.insertion.isZero()) how = "stand it upright in place (slits open upwards)";
