@@ -10,6 +10,8 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "core/field/cross_field.h"
+#include "core/geodesic.h"
 #include "core/io/mesh_io.h"
 #include "core/output.h"
 #include "core/repair.h"
@@ -108,6 +110,15 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
       o.proxies = count;
       o.seed = args.seed;
       initial = vsa_patches(sim, o);
+    } else if (args.patches == "field") {
+      // Cells grown under the L∞ metric of the surface's cross-field (curvature-aligned, as the
+      // quad layout of thesis §4.2.1 / Fig. 4.7).
+      VoronoiOptions o;
+      o.patches = count;
+      o.seed = args.seed;
+      const CrossField field = compute_cross_field(sim, topology);
+      const HeatGeodesicSolver geodesic(sim);
+      initial = field_patches(sim, topology, geodesic, field.directions, o);
     } else {
       VoronoiOptions o;
       o.patches = count;
@@ -279,7 +290,7 @@ void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& ac
   cmd->add_option("--max-stretch", args->max_stretch, "Largest principal stretch allowed while peeling (TPU)")
       ->capture_default_str();
   cmd->add_option("--patches", args->patches, "Initial decomposition")
-      ->check(CLI::IsMember({"vsa", "voronoi"}))
+      ->check(CLI::IsMember({"vsa", "voronoi", "field"}))
       ->capture_default_str();
   cmd->add_option("--resolution", args->resolution, "Simulation mesh: edges per bounding-box diagonal")
       ->capture_default_str();

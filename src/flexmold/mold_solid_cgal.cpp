@@ -705,8 +705,9 @@ std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<V
   // meeting at a corner keep their own end sections.
   auto partner = [&](int end) {
     const Vec3& p = end % 2 ? lines[end / 2].back() : lines[end / 2].front();
-    const std::vector<int>& at = ends[key(p)];
-    if (at.size() != 2) return -1;
+    const auto it = ends.find(key(p));  // closed lines have no entry
+    if (it == ends.end() || it->second.size() != 2) return -1;
+    const std::vector<int>& at = it->second;
     const int other = at[0] == end ? at[1] : at[0];
     if (!(away(end).dot(away(other)) < -std::cos(30.0 * std::numbers::pi / 180.0))) return -1;
     return other;

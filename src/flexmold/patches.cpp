@@ -306,6 +306,63 @@ PatchLayout voronoi_patches(const Mesh& mesh, const Topology& topology, const He
   return make_patches_connected(mesh, topology, {std::move(label), static_cast<int>(seeds.size())});
 }
 
+PatchLayout field_patches(const Mesh& mesh, const Topology& topology, const HeatGeodesicSolver& geodesic,
+                          const std::vector<Vec3>& directions, const VoronoiOptions& options) {
+  if (mesh.empty()) throw InputError("field_patches: empty mesh");
+  if (options.patches < 1 || options.patches > mesh.num_faces())
+    throw InputError("field_patches: patches = " + std::to_string(options.patches) + ", expected 1.." +
+                     std::to_string(mesh.num_faces()));
+  if (static_cast<int>(directions.size()) != mesh.num_faces())
+    throw InputError("field_patches: " + std::to_string(directions.size()) + " field directions for " +
+                     std::to_string(mesh.num_faces()) + " faces");
+  if (options.lloyd_iterations < 0) throw InputError("field_patches: lloyd_iterations must be >= 0");
+  FABKIT_ASSERT(geodesic.num_vertices() == mesh.num_vertices(), "geodesic solver built on another mesh");
+  const int nv = mesh.num_vertices();
+  std::vector<int> vertex_face(nv, -1);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int v : mesh.faces[f])
+      if (vertex_face[v] < 0) vertex_face[v] = f;
+  // Distance from seed s: its geodesic distance g times the L∞/L2 ratio of the direction to the
+  // point in the seed's cross frame, max(|cos φ|, |sin φ|) with φ the angle between the
+  // displacement (projected into the seed's tangent plane) and an arm: on a plane with a
+  // constant cross this is exactly the L∞ norm in the field's frame.
+  const auto distance_from = [&](int source) {
+    Eigen::VectorXd d = geodesic.distance(source);
+    const int f = vertex_face[source];
+    const Vec3 n = face_normal(mesh, f);
+    Vec3 u = directions[f] - directions[f].dot(n) * n;
+    if (!u.allFinite() || !(u.norm() > 1e-12)) return d;  // no cross here: geodesic distance
+    u.normalize();
+    const Vec3 w = n.cross(u);
+    for (int v = 0; v < nv; ++v) {
+      const Vec3 x = mesh.positions[v] - mesh.positions[source];
+      const double a = std::abs(x.dot(u)), b = std::abs(x.dot(w)), t = std::hypot(a, b);
+      if (t > 1e-12 && std::isfinite(d[v])) d[v] *= std::max(a, b) / t;
+    }
+    return d;
+  };
+
+  std::vector<char> used(nv, 0);
+  for (const Tri& t : mesh.faces)
+    for (int v : t) used[v] = 1;
+  std::vector<int> referenced;
+  for (int v = 0; v < nv; ++v)
+    if (used[v]) referenced.push_back(v);
+  std::vector<int> seeds = farthest_point_seeds(geodesic, referenced, options.patches, options.seed);
+  std::vector<Eigen::VectorXd> distance(seeds.size());
+  for (size_t i = 0; i < seeds.size(); ++i) distance[i] = distance_from(seeds[i]);
+  std::vector<int> label = assign_to_seeds(mesh, distance);
+  for (int it = 0; it < options.lloyd_iterations; ++it) {
+    const std::vector<int> next = recentred_seeds(mesh, label, seeds);
+    if (next == seeds) break;
+    for (size_t i = 0; i < seeds.size(); ++i)
+      if (next[i] != seeds[i]) distance[i] = distance_from(next[i]);
+    seeds = next;
+    label = assign_to_seeds(mesh, distance);
+  }
+  return make_patches_connected(mesh, topology, {std::move(label), static_cast<int>(seeds.size())});
+}
+
 PatchLayout voronoi_patches(const Mesh& mesh, const VoronoiOptions& options) {
   if (mesh.empty()) throw InputError("voronoi_patches: empty mesh");
   const Topology topology = build_topology(mesh);

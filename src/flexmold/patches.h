@@ -4,7 +4,8 @@
 // The FlexMolds optimizer starts from patches that can each be extracted on their own and then
 // greedily removes the border polylines between them (§4.2.1 "Greedy Optimization"). This module
 // provides two of the initial layouts compared in §4.4 (Fig. 4.19), Variational Shape
-// Approximation [CSAD04] and a geodesic Voronoi partition with Lloyd relaxation [Lév14]; the
+// Approximation [CSAD04] and a geodesic Voronoi partition with Lloyd relaxation [Lév14], and a
+// field-aligned variant of the latter standing in for the cross-field quad layout [PPM⁺16]; the
 // simplification that merges neighbours with similar average normals (§4.4, threshold π/16);
 // the subdivision of a patch that is not extractable; and the cut layout: the border polylines
 // and the mold pieces left when only some of them are kept.
@@ -98,6 +99,23 @@ PatchLayout voronoi_patches(const Mesh& mesh, const Topology& topology, const He
                             const VoronoiOptions& options);
 //! The same, building the topology and the heat solver.
 PatchLayout voronoi_patches(const Mesh& mesh, const VoronoiOptions& options);
+
+// --- Field-aligned patches (beyond the Voronoi layout; cf. the cross-field quad layout, §4.2.1) ---
+
+//! Field-aligned patches: the Voronoi method of voronoi_patches (same farthest-point seeds, face
+//! assignment and Lloyd re-centring) under a cross-field metric: the distance from a seed is its
+//! heat-method geodesic distance g times max(|cos φ|, |sin φ|), φ the angle between the direction
+//! to the point (projected into the seed's tangent plane) and an arm of the seed's cross. On a
+//! plane with a constant cross this is the L∞ norm in the field's frame, whose balls are squares
+//! along the arms, so cells grow as quads and their borders follow the field, like the
+//! curvature-aligned quad layout the thesis starts from (§4.2.1, Fig. 4.7; §4.4 measures it as
+//! the best initial layout). The 4-fold symmetry of the cross leaves the factor unchanged, so no
+//! matching between faces is needed. `directions` (#F, one arm per face, as from
+//! compute_cross_field) must be tangent; a seed whose face has a zero or non-finite one keeps the
+//! geodesic distance. Throws InputError for patches outside [1, #F] or a direction count other
+//! than #F.
+PatchLayout field_patches(const Mesh& mesh, const Topology& topology, const HeatGeodesicSolver& geodesic,
+                          const std::vector<Vec3>& directions, const VoronoiOptions& options);
 
 // --- simplification and subdivision ---
 

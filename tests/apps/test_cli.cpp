@@ -764,6 +764,21 @@ TEST(Cli, FlexmoldMoldStlIsManifoldWithFourPatches) {
   EXPECT_NEAR(mold_mm3, reported_mm3, 0.01 * reported_mm3);
 }
 
+TEST(Cli, FlexmoldWithFieldAlignedPatches) {
+  const std::string out = testing::temp_dir() + "/mold";
+  const RunResult r = run("flexmold -q " + testing::model_path("sphere") +
+                          " --resolution 20 --patch-count 6 --patches field -o " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(out + "/report.json"));
+  EXPECT_EQ(report["parameters"]["patches"], "field");
+  const auto& stats = report["results"]["stats"];
+  EXPECT_GE(stats["initial_patches"].get<int>(), 3);
+  EXPECT_LE(stats["initial_patches"].get<int>(), 6);
+  EXPECT_EQ(stats["final_pieces"].get<int>(), 1);
+  EXPECT_LE(stats["max_stretch"].get<double>(), 1.5);
+  expect_closed_manifold(read_binary_stl(out + "/mold.stl"), "mold.stl");
+}
+
 TEST(Cli, FlexmoldBadInputsExitWithCode2AndNoOutput) {
   const auto rejected = [](const std::string& args, const std::string& expect) {
     expect_refused("flexmold " + args, 2, expect);

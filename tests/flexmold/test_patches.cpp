@@ -1,8 +1,10 @@
 // Initial patch layouts and the cut layout (flexmold/patches.h, thesis §4.2.1, §4.4), checked
 // against closed forms: the cube's six sides and twelve edges, a capped cylinder's two rims, the
 // twelve near-equal Voronoi cells of a sphere, and piece counts that follow from which cube
-// edges are still cut. Partition invariants (every face assigned, every patch edge-connected,
-// every border edge on exactly one polyline) are checked by code written apart from the module.
+// edges are still cut; field-aligned cells whose borders follow the cross-field more than the
+// Voronoi cells' do (angles measured here). Partition invariants (every face assigned, every
+// patch edge-connected, every border edge on exactly one polyline) are checked by code written
+// apart from the module.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +16,8 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/field/cross_field.h"
+#include "core/geodesic.h"
 #include "core/shapes.h"
 #include "flexmold/patches.h"
 #include "testing.h"
@@ -453,6 +457,76 @@ TEST(Hand, BothDecompositionsCoverTheModelWithConnectedPatches) {
         layout == &by_vsa ? vsa_s : voronoi_s, merged.patches, merge_s, cuts.polylines.size(),
         cut_length(cuts, all), cuts_s);
   }
+}
+
+// Length-weighted fraction of the patch borders that run within 22.5° of an arm of the cross-field.
+// A border is a staircase of mesh edges, each up to ~30° off its course, so its course is taken
+// from chords over 6 edges of each border polyline (every 3 edges), projected into the plane of
+// a face at the chord's middle vertex and compared with that face's cross. Directions spread
+// evenly would give 0.5: the arms are 90° apart.
+double border_alignment(const Mesh& mesh, const Topology& topology, const PatchLayout& layout,
+                        const std::vector<Vec3>& directions) {
+  const CutLayout cuts = border_polylines(mesh, topology, layout);
+  double aligned = 0.0, total = 0.0;
+  for (const Polyline& line : cuts.polylines) {
+    const std::vector<int>& v = line.vertices;
+    for (size_t i = 0; i + 6 < v.size(); i += 3) {
+      const int mid = v[i + 3];
+      const int f = topology.vertex_face_list[topology.vertex_face_offsets[mid]];
+      const Vec3 n = face_normal(mesh, f), u = directions[f].normalized(), w = n.cross(u);
+      Vec3 d = mesh.positions[v[i + 6]] - mesh.positions[v[i]];
+      d -= d.dot(n) * n;
+      const double angle = std::atan2(std::abs(d.dot(w)), std::abs(d.dot(u)));  // in [0, π/2]
+      const double off = std::min(angle, kPi / 2 - angle);
+      total += d.norm();
+      if (off <= kPi / 8) aligned += d.norm();
+    }
+  }
+  return aligned / total;
+}
+
+// Borders of the field-aligned cells run along the cross-field more often than those of the
+// geodesic Voronoi cells (hexagon-like, so about a third of their course within 22.5° of an arm).
+// Measured: torus (principal directions along its parallels and meridians) 0.51 vs 0.36, hand
+// 0.50 vs 0.39.
+void expect_borders_follow_the_field(const Mesh& mesh, int patches) {
+  const Topology topology = build_topology(mesh);
+  const CrossField field = compute_cross_field(mesh, topology);
+  const HeatGeodesicSolver geodesic(mesh);
+  VoronoiOptions o;
+  o.patches = patches;
+  const auto start = std::chrono::steady_clock::now();
+  const PatchLayout by_field = field_patches(mesh, topology, geodesic, field.directions, o);
+  const double field_s = seconds_since(start);
+  expect_valid_layout(mesh, topology, by_field);
+  EXPECT_LE(by_field.patches, o.patches);
+  EXPECT_GE(by_field.patches, o.patches / 2);
+  const double along_field = border_alignment(mesh, topology, by_field, field.directions);
+  const double along_voronoi =
+      border_alignment(mesh, topology, voronoi_patches(mesh, topology, geodesic, o), field.directions);
+  std::printf("%d faces: %d field patches in %.3f s; borders within 22.5° of the field: %.2f (Voronoi %.2f)\n",
+              mesh.num_faces(), by_field.patches, field_s, along_field, along_voronoi);
+  EXPECT_GT(along_field, along_voronoi + 0.08);
+  EXPECT_GT(along_field, 0.45);
+}
+
+TEST(Field, BordersFollowTheCrossFieldOnATorus) { expect_borders_follow_the_field(shapes::torus(30, 12, 96, 48), 24); }
+
+TEST(Field, BordersFollowTheCrossFieldOnHand) {
+  expect_borders_follow_the_field(testing::load_model_scaled("hand", 200.0), 40);
+}
+
+TEST(Field, RejectsBadDirectionsAndCounts) {
+  const Mesh sphere = shapes::icosphere(2, 50.0);
+  const Topology topology = build_topology(sphere);
+  const HeatGeodesicSolver geodesic(sphere);
+  VoronoiOptions o;
+  EXPECT_THROW(field_patches(sphere, topology, geodesic, std::vector<Vec3>(3, Vec3::UnitX()), o), InputError);
+  const std::vector<Vec3> directions(sphere.num_faces(), Vec3::UnitX());
+  o.patches = 0;
+  EXPECT_THROW(field_patches(sphere, topology, geodesic, directions, o), InputError);
+  o.patches = sphere.num_faces() + 1;
+  EXPECT_THROW(field_patches(sphere, topology, geodesic, directions, o), InputError);
 }
 
 }  // namespace
