@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 
 #include "commands.h"
@@ -42,7 +43,7 @@ struct FlexmoldArgs {
   // extraction, so 1.5 (50 %) leaves a wide margin to damage while still letting one-piece
   // molds open around bunny-like shapes.
   double max_stretch = 1.5;
-  std::string patches = "voronoi";
+  std::string patches = "auto";
   int patch_count = 0;  // 0: from the surface area
   int resolution = 40;  // simulation mesh: edges per bounding-box diagonal
   double shaking_angle_deg = 10.0;
@@ -86,31 +87,44 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   const Vec3 lo = box.min, hi = box.max;
   const double diagonal = (hi - lo).norm();
 
-  // Simulation mesh and initial patches.
+  // Simulation mesh and initial patches. `--patches auto` tries the decompositions in turn (VSA,
+  // then Voronoi, then field-aligned), keeping the first whose greedy removal ends in one piece,
+  // else the one with the fewest pieces and then the shortest cut: which one gets there depends
+  // on the shape (BENCHMARKS.md 2026-12-17: bunny00 one piece only from VSA, eight only from
+  // Voronoi), and an attempt that ends in one piece stops the search.
+  const std::vector<std::string> methods =
+      args.patches == "auto" ? std::vector<std::string>{"vsa", "voronoi", "field"} : std::vector<std::string>{args.patches};
   Mesh sim;
-  PatchLayout initial;
-  int initial_patches = 0;
+  double area = 0.0;
   {
     auto stage = report.stage("patches", &progress);
     progress.update(0.0, "simulation mesh");
     sim = remesh_uniform(object, diagonal / args.resolution);
-    const Topology topology = build_topology(sim);
-    double area = 0.0;
     for (const Tri& f : sim.faces)
       area += 0.5 * (sim.positions[f[1]] - sim.positions[f[0]]).cross(sim.positions[f[2]] - sim.positions[f[0]]).norm();
-    // About one patch per disk of radius D/8.5: sphere and hand 24 patches. The thesis starts
-    // finer (Table 4.1: bunny 138 patches); on hand, 65 patches (D/14) took 108 s to end in 2
-    // pieces, 24 patches 91 s to end in one, 12 patches 33 s in 2 (BENCHMARKS.md, FlexMolds).
+  }
+  report.results()["simulation_mesh"] = {{"vertices", sim.num_vertices()}, {"faces", sim.num_faces()},
+                                         {"target_edge_mm", diagonal / args.resolution}};
+  const Topology topology = build_topology(sim);
+  // The initial layout of one method, and its patch count before the π/16 merge (§4.4).
+  const auto initial_layout = [&](const std::string& method, int* before_merge) {
+    // About one patch per disk of radius D/7 for VSA, D/8.5 for the Voronoi cells: sphere 16 and
+    // 24, hand 16 and 24 patches. The thesis starts finer (Table 4.1: bunny 138 patches); on
+    // hand, 65 Voronoi patches (D/14) took 108 s to end in 2 pieces, 24 patches 91 s to end in
+    // one, 12 patches 33 s in 2; VSA with 16 ends in one in 60 s, Voronoi with 16 in 2
+    // (BENCHMARKS.md, FlexMolds).
+    const double radius = diagonal / (method == "vsa" ? 7.0 : 8.5);
     const int count = args.patch_count > 0
                           ? args.patch_count
-                          : std::clamp(static_cast<int>(std::lround(area / (kPi * std::pow(diagonal / 8.5, 2)))), 8, 200);
-    progress.update(0.3, "initial patches");
-    if (args.patches == "vsa") {
+                          : std::clamp(static_cast<int>(std::lround(area / (kPi * radius * radius))), 8, 200);
+    progress.update(0.3, ("initial patches (" + method + ")").c_str());
+    PatchLayout layout;
+    if (method == "vsa") {
       VsaOptions o;
       o.proxies = count;
       o.seed = args.seed;
-      initial = vsa_patches(sim, o);
-    } else if (args.patches == "field") {
+      layout = vsa_patches(sim, o);
+    } else if (method == "field") {
       // Cells grown under the L∞ metric of the surface's cross-field (curvature-aligned, as the
       // quad layout of thesis §4.2.1 / Fig. 4.7).
       VoronoiOptions o;
@@ -118,36 +132,71 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
       o.seed = args.seed;
       const CrossField field = compute_cross_field(sim, topology);
       const HeatGeodesicSolver geodesic(sim);
-      initial = field_patches(sim, topology, geodesic, field.directions, o);
+      layout = field_patches(sim, topology, geodesic, field.directions, o);
     } else {
       VoronoiOptions o;
       o.patches = count;
       o.seed = args.seed;
-      initial = voronoi_patches(sim, o);
+      layout = voronoi_patches(sim, o);
     }
-    initial_patches = initial.patches;
-    initial = merge_by_normals(sim, topology, initial, kPi / 16);
-  }
-  report.results()["simulation_mesh"] = {{"vertices", sim.num_vertices()}, {"faces", sim.num_faces()},
-                                         {"target_edge_mm", diagonal / args.resolution}};
+    *before_merge = layout.patches;
+    return merge_by_normals(sim, topology, layout, kPi / 16);
+  };
 
   // Greedy cut removal by simulated extraction.
-  const Topology topology = build_topology(sim);
   const CastObject cast(sim);
   CutOptimizerResult best;
+  PatchLayout initial;
+  int initial_patches = 0;
+  std::string method_used;
   CutLayout cuts;
+  Json attempts = Json::array();
   {
     auto stage = report.stage("cuts", &progress);
     CutOptimizerOptions o;
     o.max_stretch = args.max_stretch;
     o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
-    best = optimize_cuts(cast, sim, topology, initial, o);
-    if (!best.initial_feasible)
+    bool found = false;
+    double least_worst = std::numeric_limits<double>::infinity();
+    for (const std::string& method : methods) {
+      int before_merge = 0;
+      PatchLayout layout = initial_layout(method, &before_merge);
+      CutOptimizerResult result = optimize_cuts(cast, sim, topology, layout, o);
+      if (!result.initial_feasible) {
+        least_worst = std::min(least_worst, result.initial_worst_stretch);
+        attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
+                            {"initial_feasible", false}, {"initial_worst_stretch", result.initial_worst_stretch}});
+        continue;
+      }
+      double length = 0.0;
+      for (size_t k = 0; k < result.cuts.polylines.size(); ++k)
+        if (result.kept[k]) length += result.cuts.polylines[k].length_mm;
+      attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
+                          {"initial_feasible", true}, {"final_pieces", result.pieces.patches}, {"cut_length_mm", length},
+                          {"max_stretch", result.max_stretch}});
+      const auto best_length = [&]() {
+        double l = 0.0;
+        for (size_t k = 0; k < best.cuts.polylines.size(); ++k)
+          if (best.kept[k]) l += best.cuts.polylines[k].length_mm;
+        return l;
+      };
+      if (!found || result.pieces.patches < best.pieces.patches ||
+          (result.pieces.patches == best.pieces.patches && length < best_length())) {
+        best = std::move(result);
+        initial = std::move(layout);
+        initial_patches = before_merge;
+        method_used = method;
+        found = true;
+      }
+      if (best.pieces.patches == 1) break;
+    }
+    if (!found)
       throw InfeasibleError(args.mesh + ": even the initial patches cannot be peeled off under --max-stretch " +
                             std::to_string(args.max_stretch) + " (smallest max stretch reached " +
-                            std::to_string(best.initial_worst_stretch) + ")");
+                            std::to_string(least_worst) + ")");
     cuts = best.cuts;
   }
+  report.results()["patch_attempts"] = attempts;
 
   // Cut polylines on the object's surface (the sim mesh lies on it up to the remesh error:
   // project back).
@@ -223,6 +272,8 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   }
 
   Json stats;
+  stats["patches_method"] = method_used;
+  stats["patch_attempts"] = attempts.size();
   stats["initial_patches"] = initial_patches;
   stats["merged_patches"] = initial.patches;
   stats["subdivided_patches"] = best.subdivided.size();
@@ -289,8 +340,8 @@ void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& ac
   cmd->add_option("--gap", args->gap, "Cut gap at the inner surface (printing tolerance)")->capture_default_str();
   cmd->add_option("--max-stretch", args->max_stretch, "Largest principal stretch allowed while peeling (TPU)")
       ->capture_default_str();
-  cmd->add_option("--patches", args->patches, "Initial decomposition")
-      ->check(CLI::IsMember({"vsa", "voronoi", "field"}))
+  cmd->add_option("--patches", args->patches, "Initial decomposition (auto: vsa, then voronoi, then field until one piece)")
+      ->check(CLI::IsMember({"auto", "vsa", "voronoi", "field"}))
       ->capture_default_str();
   cmd->add_option("--resolution", args->resolution, "Simulation mesh: edges per bounding-box diagonal")
       ->capture_default_str();
