@@ -1,7 +1,8 @@
-// Slow end-to-end tests: a tiled texture block from `fabkit texture tile` and the mold from
-// `fabkit flexmold` slice in PrusaSlicer (Debian package prusa-slicer; its command line runs
-// headless, no X display needed); the thesis Fig. 4.21 shapes as one-piece molds; and `fabkit
-// joinery` on the bunny scan (bunny00), which needs its reordering, clearance cuts and splits.
+// Slow end-to-end tests: a tiled texture block from `fabkit texture tile` and the molds from
+// `fabkit flexmold` (hand, bunny00) slice in PrusaSlicer (Debian package prusa-slicer; its
+// command line runs headless, no X display needed); the thesis Fig. 4.21 shapes as one-piece
+// molds; and `fabkit joinery` on the bunny scan (bunny00), which needs its reordering, clearance
+// cuts and splits.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -86,7 +87,7 @@ TEST(Slicer, PrusaSlicerSlicesAFinelyMeshedBlock) {
 TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfHand) {
   if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed (apt-get install prusa-slicer)";
   const std::string d = testing::temp_dir();
-  // Defaults (~75 s on the 2-core machine): one piece (measured), so one part for the slicer.
+  // Defaults (~50 s on the 2-core machine): one piece (measured, from VSA), so one part for the slicer.
   const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " + testing::model_path("hand") +
                                " -o " + d + "/mold";
   ASSERT_EQ(shell(flexmold, d + "/flexmold.log"), 0) << slurp(d + "/flexmold.log");
@@ -94,6 +95,22 @@ TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfHand) {
   EXPECT_EQ(stats["final_pieces"].get<int>(), 1);
   EXPECT_LE(stats["max_stretch"].get<double>(), 1.5);
   EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);
+  expect_prusa_slicer_prints(d + "/mold/mold.stl", d);
+}
+
+// The scan target at the defaults (about 45 s plus slicing): bunny00 in one piece with at
+// most 3 vents, under the stretch limit; its mold slices.
+TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfBunny00) {
+  const std::string d = testing::temp_dir();
+  const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " + testing::model_path("bunny00") +
+                               " -o " + d + "/mold";
+  ASSERT_EQ(shell(flexmold, d + "/flexmold.log"), 0) << slurp(d + "/flexmold.log");
+  const auto stats = nlohmann::json::parse(slurp(d + "/mold/report.json"))["results"]["stats"];
+  EXPECT_EQ(stats["final_pieces"].get<int>(), 1);
+  EXPECT_LE(stats["air_vents"].get<int>(), 3);
+  EXPECT_LE(stats["max_stretch"].get<double>(), 1.5);
+  EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);
+  if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed (apt-get install prusa-slicer)";
   expect_prusa_slicer_prints(d + "/mold/mold.stl", d);
 }
 
