@@ -156,8 +156,14 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     CutOptimizerOptions o;
     o.max_stretch = args.max_stretch;
     o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
+    const auto kept_length = [](const CutOptimizerResult& r) {
+      double l = 0.0;
+      for (size_t k = 0; k < r.cuts.polylines.size(); ++k)
+        if (r.kept[k]) l += r.cuts.polylines[k].length_mm;
+      return l;
+    };
     bool found = false;
-    double least_worst = std::numeric_limits<double>::infinity();
+    double least_worst = std::numeric_limits<double>::infinity(), best_length = 0.0;
     for (const std::string& method : methods) {
       int before_merge = 0;
       PatchLayout layout = initial_layout(method, &before_merge);
@@ -168,21 +174,14 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
                             {"initial_feasible", false}, {"initial_worst_stretch", result.initial_worst_stretch}});
         continue;
       }
-      double length = 0.0;
-      for (size_t k = 0; k < result.cuts.polylines.size(); ++k)
-        if (result.kept[k]) length += result.cuts.polylines[k].length_mm;
+      const double length = kept_length(result);
       attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
                           {"initial_feasible", true}, {"final_pieces", result.pieces.patches}, {"cut_length_mm", length},
                           {"max_stretch", result.max_stretch}});
-      const auto best_length = [&]() {
-        double l = 0.0;
-        for (size_t k = 0; k < best.cuts.polylines.size(); ++k)
-          if (best.kept[k]) l += best.cuts.polylines[k].length_mm;
-        return l;
-      };
       if (!found || result.pieces.patches < best.pieces.patches ||
-          (result.pieces.patches == best.pieces.patches && length < best_length())) {
+          (result.pieces.patches == best.pieces.patches && length < best_length)) {
         best = std::move(result);
+        best_length = length;
         initial = std::move(layout);
         initial_patches = before_merge;
         method_used = method;
