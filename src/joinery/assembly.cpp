@@ -99,14 +99,14 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
     if (!choose) s.slices[p].travel_mm = slide_length(s, p, out, thickness_mm);
     bool ok = false;
     std::vector<Collision> first_hits;
-    std::vector<std::vector<Collision>> escapes;  // hit sets of the directions tried (see InsertionPlan)
     const auto joined_to_p = [&](int q) {
       for (const Joint& j : s.joints)
         if ((j.a == p && j.b == q) || (j.b == p && j.a == q)) return true;
       return false;
     };
     Vec3 first_choice = Vec3::Zero();
-    std::vector<std::pair<Vec3, std::vector<int>>> tried;  // colliding directions, the pieces hit
+    // The directions that left the piece (and those it plugs onto) whole but collided, with their hits.
+    std::vector<std::pair<Vec3, std::vector<Collision>>> tried;
     for (size_t c = 0; c < candidates.size() && !ok; ++c) {
       const Vec3 d = candidates[c];
       if (choose) {
@@ -133,18 +133,7 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       ok = hits.empty() && whole;
       if (!hits.empty() && whole) {
         tried.push_back({d, {}});
-        for (const StepCollision& h : hits) tried.back().second.push_back(ids[h.other]);
-      }
-      if (!ok && whole && choose) {
-        std::vector<Collision> escape;
-        for (const StepCollision& h : hits) {
-          if (joined_to_p(ids[h.other])) {
-            escape.clear();
-            break;
-          }
-          escape.push_back({k, p, ids[h.other], h.overlap_mm2});
-        }
-        if (!escape.empty()) escapes.push_back(std::move(escape));
+        for (const StepCollision& h : hits) tried.back().second.push_back({k, p, ids[h.other], h.overlap_mm2});
       }
       if (ok && c > 0) ++plan.reoriented;
     }
@@ -159,8 +148,8 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       MovingPiece moving{s.slices[p].plane, material(s, p, known, thickness_mm), d};
       moving.travel_mm = s.slices[p].travel_mm;
       Polygons2 clearance;
-      for (int q : tried[t].second) {
-        const MovingPiece other{s.slices[q].plane, material(s, q, known, thickness_mm), Vec3::Zero()};
+      for (const Collision& c : tried[t].second) {
+        const MovingPiece other{s.slices[c.other].plane, material(s, c.other, known, thickness_mm), Vec3::Zero()};
         for (Polygon2& ring : swept_footprint(moving, other, thickness_mm)) clearance.push_back(std::move(ring));
       }
       if (clearance.empty()) continue;
@@ -189,7 +178,10 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
         orient(first_choice);
       }
       plan.collisions.insert(plan.collisions.end(), first_hits.begin(), first_hits.end());
-      for (std::vector<Collision>& e : escapes) plan.escapes.push_back(std::move(e));
+      // Escapes: the directions that only hit pieces it is not joined to.
+      for (auto& [d, hits] : tried)
+        if (std::none_of(hits.begin(), hits.end(), [&](const Collision& c) { return joined_to_p(c.other); }))
+          plan.escapes.push_back(std::move(hits));
     }
     placed[p] = 1;
     standing.push_back(p);
