@@ -17,23 +17,15 @@
 #include <cmath>
 
 #include "joinery/assembly.h"
+#include "plates.h"
 
 namespace fabkit::joinery {
 namespace {
 
 constexpr double kTau = 3.0;
 
-Polygon2 rect(double x0, double y0, double x1, double y1) {
-  return {Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)};
-}
-
-SlicePlane plane(const Vec3& origin, const Vec3& u, const Vec3& v) {
-  SlicePlane p;
-  p.origin = origin;
-  p.u = u;
-  p.v = v;
-  return p;
-}
+using testing::plane;
+using testing::rect;
 
 enum { kH = 0, kX = 1, kP = 2 };
 

@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/shapes.h"
 #include "joinery/insertion.h"
+#include "plates.h"
 
 namespace fabkit::joinery {
 namespace {
@@ -26,17 +27,8 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kTau = 3.0;
 constexpr double kTol = 0.05;
 
-Polygon2 rect(double x0, double y0, double x1, double y1) {
-  return {Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)};
-}
-
-SlicePlane plane(const Vec3& origin, const Vec3& u, const Vec3& v) {
-  SlicePlane p;
-  p.origin = origin;
-  p.u = u.normalized();
-  p.v = v.normalized();
-  return p;
-}
+using testing::plane;
+using testing::rect;
 
 // A 100 × 40 plate (x ∈ [−50, 50], y ∈ [0, 40] in its frame) with an optional slit of `width`
 // centred on x = 0: from the top down to y = 20 (`from_top`) or from the bottom up to y = 20.
