@@ -308,9 +308,13 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
                        " remaining cuts leaves a piece above --max-stretch (" + std::to_string(best.kept_over_stretch) +
                        "), stuck (" + std::to_string(best.kept_stuck) + ") or closed (" + std::to_string(best.kept_closed) + ")");
   if (mold.stats.inner_surface_hausdorff_mm > 0.05) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "the cavity wall departs up to %.2f mm from the object away from the cuts",
-                  mold.stats.inner_surface_hausdorff_mm);
+    // Where, in the frame of mold.stl and cuts.obj (casting orientation), so it can be inspected.
+    const Vec3 at = mold.casting_rotation * mold.stats.hausdorff_at;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "the cavity wall departs up to %.2f mm from the object away from the cuts, at "
+                  "(%.1f, %.1f, %.1f) mm in mold.stl",
+                  mold.stats.inner_surface_hausdorff_mm, at.x(), at.y(), at.z());
     warnings.push_back(std::string(buf));
   }
   report.results()["warnings"] = warnings;

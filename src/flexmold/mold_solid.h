@@ -33,6 +33,7 @@ struct MoldStats {
   double cast_volume_ml = 0;              //!< object volume (divergence theorem), 1 ml = 1000 mm³
   double mold_volume_ml = 0;              //!< volume of the final solid
   double inner_surface_hausdorff_mm = 0;  //!< sampled, object vs. cavity wall (see build_mold_solid)
+  Vec3 hausdorff_at = Vec3::Zero();  //!< where that largest departure was sampled (object frame)
   int air_vents = 0;                      //!< holes at kept maxima, the pour hole included
   int outer_faces = 0;                    //!< faces of the offset surface
   int cut_pieces = 0;                     //!< convex prism pieces unioned into the cuts

@@ -765,6 +765,51 @@ std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<V
 
 // `followed` receives each cut as the prisms follow it (refined onto the surface; a closed cut
 // ends with its first point again).
+// cut_height checks each cross-section on its own, but a prism piece is the hull of two: where
+// another part of the object bulges between them (a finger beside the cut, closer at mid-chord
+// than at either end) the hull's top and sides reach into that part's cavity wall although both
+// sections stop short of it (measured on hand at --resolution 30: the wall nicked 0.41 mm,
+// 3.2 mm from the nearest cut). This samples the piece's two sides and its top every ~0.25 mm
+// with the same test as cut_height.
+struct Section {
+  Vec3 p, n, b;
+  double depth, h;
+};
+
+bool piece_hits_other_part(const ObjectField& field, const Section& a, const Section& c,
+                           const CutGeometry& g) {
+  const auto sa = cut_section(a.p, a.n, a.b, a.depth, a.h, g);
+  const auto sc = cut_section(c.p, c.n, c.b, c.depth, c.h, g);
+  const double spacing = 0.25;
+  const int nu = 1 + static_cast<int>(std::ceil((c.p - a.p).norm() / spacing));
+  const int nv = 1 + static_cast<int>(std::ceil(std::max(a.h, c.h) / spacing));
+  const double top_width = std::max((sa[2] - sa[3]).norm(), (sc[2] - sc[3]).norm());
+  const int nw = 1 + static_cast<int>(std::ceil(top_width / spacing));
+  for (int iu = 0; iu <= nu; ++iu) {
+    const double u = static_cast<double>(iu) / nu;
+    // Interior samples only: the end sections themselves passed cut_height.
+    if (iu == 0 || iu == nu) continue;
+    auto lerp = [u](const Vec3& x, const Vec3& y) { return Vec3((1 - u) * x + u * y); };
+    const Vec3 dir = lerp(a.n, c.n).normalized();
+    const double depth = (1 - u) * a.depth + u * c.depth, h = (1 - u) * a.h + u * c.h;
+    const Vec3 bottom[2] = {lerp(sa[0], sc[0]), lerp(sa[1], sc[1])};
+    const Vec3 top[2] = {lerp(sa[3], sc[3]), lerp(sa[2], sc[2])};
+    auto hits = [&](const Vec3& q, double s) {
+      return s > 0 && near_other_part(field, field.closest(q), s, dir);
+    };
+    for (int side = 0; side < 2; ++side)
+      for (int iv = 1; iv <= nv; ++iv) {
+        const double v = static_cast<double>(iv) / nv;
+        if (hits((1 - v) * bottom[side] + v * top[side], -depth + v * (depth + h))) return true;
+      }
+    for (int iw = 1; iw < nw; ++iw) {
+      const double w = static_cast<double>(iw) / nw;
+      if (hits((1 - w) * top[0] + w * top[1], h)) return true;
+    }
+  }
+  return false;
+}
+
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
                                           const ObjectField& field, const CutGeometry& g,
                                           int& blind_sections, std::vector<std::vector<Vec3>>& followed) {
@@ -786,7 +831,8 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
     if (closed) followed.back().push_back(pts.front());
     const int n = static_cast<int>(pts.size());
     if (n < 2) continue;  // a cut shorter than the gap cuts nothing
-    std::vector<std::array<Vec3, 4>> sections(n);
+    std::vector<Section> sections(n);
+    std::vector<char> blind(n, 0);
     for (int i = 0; i < n; ++i) {
       const int prev = closed ? (i + n - 1) % n : std::max(i - 1, 0);
       const int next = closed ? (i + 1) % n : std::min(i + 1, n - 1);
@@ -802,15 +848,35 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
       double depth = g.depth;
       if (const auto hit = field.index().ray_cast(pts[i] - 1e-4 * normal, -normal))
         depth = std::min(depth, 0.45 * (hit->t + 1e-4));
-      bool blind = false;
-      sections[i] = cut_section(pts[i], normal, b, depth,
-                                cut_height(field, pts[i], normal, b, depth, g, blind), g);
-      blind_sections += blind;
+      bool is_blind = false;
+      const double h = cut_height(field, pts[i], normal, b, depth, g, is_blind);
+      sections[i] = {pts[i], normal, b, depth, h};
+      blind[i] = is_blind;
     }
     const int segments = closed ? n : n - 1;
+    // Lower both ends of a piece that runs into another part, a step at a time, until none does
+    // (each lowering is rechecked with the neighbours it shares a section with).
+    const double step = 0.125 * g.thickness;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int i = 0; i < segments; ++i) {
+        Section& a = sections[i];
+        Section& c = sections[(i + 1) % n];
+        if (std::max(a.h, c.h) <= step || !piece_hits_other_part(field, a, c, g)) continue;
+        for (const int k : {i, (i + 1) % n}) {
+          sections[k].h = std::max(step, sections[k].h - step);
+          blind[k] = 1;
+        }
+        changed = true;
+      }
+    }
+    for (int i = 0; i < n; ++i) blind_sections += blind[i];
     for (int i = 0; i < segments; ++i) {
-      std::vector<Vec3> hull(sections[i].begin(), sections[i].end());
-      hull.insert(hull.end(), sections[(i + 1) % n].begin(), sections[(i + 1) % n].end());
+      std::vector<Vec3> hull;
+      for (const Section* sec : {&sections[i], &sections[(i + 1) % n]}) {
+        const auto corners = cut_section(sec->p, sec->n, sec->b, sec->depth, sec->h, g);
+        hull.insert(hull.end(), corners.begin(), corners.end());
+      }
       pieces.push_back(std::move(hull));
     }
   }
@@ -1088,10 +1154,11 @@ std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, d
   return m;
 }
 
-// Sampled Hausdorff distance between the object and the cavity wall (see build_mold_solid).
+// Sampled Hausdorff distance between the object and the cavity wall (see build_mold_solid), and
+// the sample where it is reached (`at`).
 double inner_surface_hausdorff(const Mesh& object, const ObjectField& field, const Mesh& solid,
                                const std::vector<std::vector<Vec3>>& cuts,
-                               const std::vector<VentChannel>& channels, double gap) {
+                               const std::vector<VentChannel>& channels, double gap, Vec3& at) {
   const SpatialIndex solid_index(solid);
   auto near_opening = [&](const Vec3& p) {
     for (const auto& cut : cuts)
@@ -1111,14 +1178,20 @@ double inner_surface_hausdorff(const Mesh& object, const ObjectField& field, con
   for (int f = 0; f < object.num_faces(); ++f) {
     for (const Vec3& p : {face_centroid(object, f), object.positions[object.faces[f][0]]}) {
       const double d = solid_index.closest_point(p).distance;
-      if (d > hausdorff && !near_opening(p)) hausdorff = d;
+      if (d > hausdorff && !near_opening(p)) {
+        hausdorff = d;
+        at = p;
+      }
     }
   }
   // The other way: no mold material inside the cast, i.e. no vertex of the solid inside the
   // object farther than the tolerance from its surface (the cavity wall itself lies on it).
   for (const Vec3& p : solid.positions) {
     const ClosestPoint c = field.closest(p);
-    if (c.distance > hausdorff && !field.outside(p, c)) hausdorff = c.distance;
+    if (c.distance > hausdorff && !field.outside(p, c)) {
+      hausdorff = c.distance;
+      at = p;
+    }
   }
   return hausdorff;
 }
@@ -1217,7 +1290,8 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
   result.stats.cast_volume_ml = signed_volume(object) / 1000.0;
   result.stats.mold_volume_ml = signed_volume(result.solid) / 1000.0;
   result.stats.inner_surface_hausdorff_mm = inner_surface_hausdorff(
-      object, field, result.solid, followed, result.channels, options.cut_gap_mm);
+      object, field, result.solid, followed, result.channels, options.cut_gap_mm,
+      result.stats.hausdorff_at);
   result.stats.seconds_total = seconds_since(t_start);
   return result;
 }

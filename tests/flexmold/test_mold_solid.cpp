@@ -383,6 +383,28 @@ TEST(MoldSolid, CutStopsShortOfANeighbouringPart) {
   EXPECT_FALSE(solid.contains(Vec3(-62.25, 0, 0)));  // the far side is cut through
 }
 
+TEST(MoldSolid, CutPieceStopsShortOfAPartBulgingBetweenItsSections) {
+  // A short cut on top of a big sphere (r = 30), 4 mm long, under a small sphere (r = 3, a
+  // fingertip) whose lowest point is 1.5 mm above the cut's midpoint. Each end section stops
+  // short of the small sphere (it is 2.26 mm above them), but the prism between them would
+  // reach 1.56 mm high at mid-chord, into the small sphere's cavity wall.
+  Mesh object = shapes::icosphere(5, 30);
+  Mesh tip = shapes::icosphere(3, 3);
+  transform(tip, Eigen::Matrix3d::Identity(), Vec3(0, 0, 34.5));
+  append(object, tip);
+  auto on_top = [](double y) { return Vec3(30 * Vec3(0, y, 30).normalized()); };
+  const std::vector<std::vector<Vec3>> cuts{{on_top(-2), on_top(2)}};
+  const MoldSolid mold = build_mold_solid(object, cuts, no_vents());
+  dump(mold.solid, "fingertip");
+  expect_clean_solid(mold.solid);
+  EXPECT_GT(mold.stats.blind_cut_sections, 0);
+  EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05)
+      << "at " << mold.stats.hausdorff_at.transpose();
+  const SpatialIndex solid(mold.solid);
+  EXPECT_TRUE(solid.contains(Vec3(0, 0, 31.4)));   // material left under the fingertip
+  EXPECT_FALSE(solid.contains(Vec3(0, 0, 30.2)));  // the cut is open at the wall
+}
+
 TEST(MoldSolid, BadInputIsRejected) {
   Mesh open = shapes::cylinder(5, 10, 16, 2, false);
   EXPECT_THROW(build_mold_solid(open, {}), InputError);
