@@ -297,6 +297,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["flat_cut_pieces"] = mold.stats.flat_cut_pieces;
   stats["boolean_retries"] = mold.stats.boolean_retries;
   stats["blind_cut_sections"] = mold.stats.blind_cut_sections;
+  stats["slab_cut_sections"] = mold.stats.slab_cut_sections;
   stats["repair_hausdorff_mm"] = repair.hausdorff_mm;
   Json history = Json::array();
   for (const auto& h : best.history) history.push_back({{"removals", h[0]}, {"cut_length_mm", h[1]}, {"max_stretch", h[2]}});

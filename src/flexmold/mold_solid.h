@@ -39,6 +39,8 @@ struct MoldStats {
   int cut_pieces = 0;                     //!< convex prism pieces unioned into the cuts
   int blind_cut_sections = 0;  //!< cut cross-sections stopped short of the outer surface, where
                                //!< the shell is pinched against another part of the object
+  int slab_cut_sections = 0;   //!< cut cross-sections narrowed from the V to a slab as wide as
+                               //!< the gap, where the V would nick the cavity wall (a crevice)
   int flat_cut_pieces = 0;     //!< cut hulls skipped as flat (coplanar sections, no volume)
   int dropped_fragments = 0;   //!< crumbs (< 1e-4 of the mold's volume) left between cutters, removed
   int boolean_retries = 0;     //!< booleans redone with a larger general-position shift

@@ -591,10 +591,11 @@ struct CutGeometry {
 };
 
 // The V's cross-section; `depth` below the surface (≤ CutGeometry::depth where the object is thin).
+// `tan_half` is the tangent of the V's half-angle (0: a slab as wide as the gap).
 std::array<Vec3, 4> cut_section(const Vec3& p, const Vec3& n, const Vec3& b, double depth, double h,
-                                const CutGeometry& g) {
-  const double w0 = std::max(0.0, 0.5 * g.gap - depth * g.tan_half);
-  const double w1 = 0.5 * g.gap + h * g.tan_half;
+                                double tan_half, const CutGeometry& g) {
+  const double w0 = std::max(0.0, 0.5 * g.gap - depth * tan_half);
+  const double w1 = 0.5 * g.gap + h * tan_half;
   return {p - depth * n - w0 * b, p - depth * n + w0 * b, p + h * n + w1 * b, p + h * n - w1 * b};
 }
 
@@ -607,20 +608,32 @@ bool near_other_part(const ObjectField& field, const ClosestPoint& c, double s, 
   return c.distance < std::min(0.5 * s, 0.5) && field.normal_at(c).dot(dir) < 0.3;
 }
 
+// A point q of a cut prism, at height s above its cut point `on_line`, nicks the cavity wall when
+// it is inside the object, or within 0.05 mm of it (the inner surface tolerance), at a surface
+// point farther than two gaps from the cut: the wall would be opened beside the cut. This catches
+// what near_other_part lets through, surfaces facing along the prism, e.g. the far wall of a
+// crevice the cut runs along (measured on bunny00 at --resolution 30: the wall nicked 0.75 mm,
+// 2.4 mm above the cut, facing the same way).
+bool nicks_wall(const ObjectField& field, const ClosestPoint& c, const Vec3& q, double s,
+                const Vec3& on_line, const CutGeometry& g) {
+  if (s <= g.gap || (c.point - on_line).norm() <= 2 * g.gap) return false;
+  return c.distance < 0.05 || !field.outside(q, c);
+}
+
 // Height of the section above p: the smallest s ≥ thickness (in steps) at which the section's top
 // edge is beyond the outer surface by `margin` (concave regions need more than the thickness).
-// If the shell is pinched against another part of the object first, the cut stops short of it
-// (the cut is blind there: it must not open the other part's cavity) and `blind` is set.
+// If the shell is pinched against another part of the object first, or the V would nick the
+// cavity wall, the cut stops short of it (the cut is blind there) and `blind` is set.
 double cut_height(const ObjectField& field, const Vec3& p, const Vec3& n, const Vec3& b,
-                  double depth, const CutGeometry& g, bool& blind) {
+                  double depth, double tan_half, const CutGeometry& g, bool& blind) {
   const double step = 0.125 * g.thickness;
   double last = step;
   for (double s = step; s <= 4 * g.thickness; s += step) {
-    const auto sec = cut_section(p, n, b, depth, s, g);
+    const auto sec = cut_section(p, n, b, depth, s, tan_half, g);
     bool beyond = s >= g.thickness + g.margin;
     for (const Vec3& q : {Vec3(sec[2]), Vec3(sec[3]), Vec3(p + s * n)}) {
       const ClosestPoint c = field.closest(q);
-      if (near_other_part(field, c, s, n)) {
+      if (near_other_part(field, c, s, n) || nicks_wall(field, c, q, s, p, g)) {
         blind = true;
         return last;
       }
@@ -631,6 +644,33 @@ double cut_height(const ObjectField& field, const Vec3& p, const Vec3& n, const 
   }
   blind = true;
   return last;
+}
+
+// One cross-section of a cut prism: the cut point, its frame, depth below and height above the
+// surface, and the V's half-angle tangent.
+struct Section {
+  Vec3 p, n, b;
+  double depth, h, tan_half;
+  bool blind;
+};
+
+std::array<Vec3, 4> corners(const Section& s, const CutGeometry& g) {
+  return cut_section(s.p, s.n, s.b, s.depth, s.h, s.tan_half, g);
+}
+
+// The section at p: the full V if it gets through the shell; else, where the V would nick the
+// wall or meet another part, a slab as wide as the gap if that gets through (a narrow crevice
+// the V does not fit in); else the blind V.
+Section make_section(const ObjectField& field, const Vec3& p, const Vec3& n, const Vec3& b,
+                     double depth, const CutGeometry& g) {
+  Section sec{p, n, b, depth, 0, g.tan_half, false};
+  sec.h = cut_height(field, p, n, b, depth, g.tan_half, g, sec.blind);
+  if (sec.blind && g.tan_half > 0) {
+    bool slab_blind = false;
+    const double h = cut_height(field, p, n, b, depth, 0.0, g, slab_blind);
+    if (!slab_blind) sec = {p, n, b, depth, h, 0.0, false};
+  }
+  return sec;
 }
 
 // A cut polyline comes with its points on the surface but its chords through it (simulation-mesh
@@ -765,54 +805,58 @@ std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<V
 
 // `followed` receives each cut as the prisms follow it (refined onto the surface; a closed cut
 // ends with its first point again).
-// cut_height checks each cross-section on its own, but a prism piece is the hull of two: where
-// another part of the object bulges between them (a finger beside the cut, closer at mid-chord
-// than at either end) the hull's top and sides reach into that part's cavity wall although both
-// sections stop short of it (measured on hand at --resolution 30: the wall nicked 0.41 mm,
-// 3.2 mm from the nearest cut). This samples the piece's two sides and its top every ~0.25 mm
-// with the same test as cut_height.
-struct Section {
-  Vec3 p, n, b;
-  double depth, h;
-};
-
-bool piece_hits_other_part(const ObjectField& field, const Section& a, const Section& c,
-                           const CutGeometry& g) {
-  const auto sa = cut_section(a.p, a.n, a.b, a.depth, a.h, g);
-  const auto sc = cut_section(c.p, c.n, c.b, c.depth, c.h, g);
-  const double spacing = 0.25;
-  const int nu = 1 + static_cast<int>(std::ceil((c.p - a.p).norm() / spacing));
-  const int nv = 1 + static_cast<int>(std::ceil(std::max(a.h, c.h) / spacing));
-  const double top_width = std::max((sa[2] - sa[3]).norm(), (sc[2] - sc[3]).norm());
-  const int nw = 1 + static_cast<int>(std::ceil(top_width / spacing));
-  for (int iu = 0; iu <= nu; ++iu) {
-    const double u = static_cast<double>(iu) / nu;
-    // Interior samples only: the end sections themselves passed cut_height.
-    if (iu == 0 || iu == nu) continue;
-    auto lerp = [u](const Vec3& x, const Vec3& y) { return Vec3((1 - u) * x + u * y); };
-    const Vec3 dir = lerp(a.n, c.n).normalized();
-    const double depth = (1 - u) * a.depth + u * c.depth, h = (1 - u) * a.h + u * c.h;
-    const Vec3 bottom[2] = {lerp(sa[0], sc[0]), lerp(sa[1], sc[1])};
-    const Vec3 top[2] = {lerp(sa[3], sc[3]), lerp(sa[2], sc[2])};
-    auto hits = [&](const Vec3& q, double s) {
-      return s > 0 && near_other_part(field, field.closest(q), s, dir);
-    };
-    for (int side = 0; side < 2; ++side)
-      for (int iv = 1; iv <= nv; ++iv) {
-        const double v = static_cast<double>(iv) / nv;
-        if (hits((1 - v) * bottom[side] + v * top[side], -depth + v * (depth + h))) return true;
-      }
-    for (int iw = 1; iw < nw; ++iw) {
-      const double w = static_cast<double>(iw) / nw;
-      if (hits((1 - w) * top[0] + w * top[1], h)) return true;
+// cut_height checks each cross-section on its own, but a prism piece is the convex hull of two,
+// which can reach where neither section does: another part of the object bulging between them (a
+// finger beside the cut, closer at mid-chord than at either end; measured on hand at --resolution
+// 30: the wall nicked 0.41 mm, 3.2 mm from the nearest cut), or, where consecutive sections are
+// turned far apart (a crease, a corner of the polyline), the hull's faces spanning from one
+// section's top to the other's foot, low over the wall beside the cut (0.08 mm there). This
+// samples the hull's faces every ~0.4 mm with the tests of cut_height, each sample measured from
+// the nearest point of the chord a.p–c.p along the interpolated normal.
+bool piece_hits_wall(const ObjectField& field, const Section& a, const Section& c,
+                     const CutGeometry& g) {
+  const auto sa = corners(a, g), sc = corners(c, g);
+  std::vector<Epick::Point_3> points;
+  for (const auto* sec : {&sa, &sc})
+    for (const Vec3& q : *sec) points.emplace_back(q.x(), q.y(), q.z());
+  EpickMesh hull;
+  CGAL::convex_hull_3(points.begin(), points.end(), hull);
+  if (hull.number_of_faces() == 0) return false;  // flat: cuts nothing
+  const Vec3 chord = c.p - a.p;
+  const double chord2 = chord.squaredNorm();
+  auto hits = [&](const Vec3& q) {
+    const double u = chord2 > 0 ? std::clamp((q - a.p).dot(chord) / chord2, 0.0, 1.0) : 0.0;
+    const Vec3 on_line = a.p + u * chord;
+    const Vec3 dir = ((1 - u) * a.n + u * c.n).normalized();
+    const double s = (q - on_line).dot(dir);
+    if (s <= 0) return false;  // the foot of the prism, inside the object
+    const ClosestPoint cp = field.closest(q);
+    return near_other_part(field, cp, s, dir) || nicks_wall(field, cp, q, s, on_line, g);
+  };
+  const double spacing = 0.4;
+  for (const auto f : hull.faces()) {
+    std::array<Vec3, 3> v;
+    int k = 0;
+    for (const auto h : CGAL::halfedges_around_face(hull.halfedge(f), hull)) {
+      const auto& p = hull.point(hull.target(h));
+      v[k++] = Vec3(p.x(), p.y(), p.z());
+      if (k == 3) break;
     }
+    const double longest = std::max({(v[1] - v[0]).norm(), (v[2] - v[1]).norm(), (v[0] - v[2]).norm()});
+    const int m = std::max(1, static_cast<int>(std::ceil(longest / spacing)));
+    for (int i = 0; i <= m; ++i)
+      for (int j = 0; i + j <= m; ++j) {
+        const double bi = static_cast<double>(i) / m, bj = static_cast<double>(j) / m;
+        if (hits((1 - bi - bj) * v[0] + bi * v[1] + bj * v[2])) return true;
+      }
   }
   return false;
 }
 
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
                                           const ObjectField& field, const CutGeometry& g,
-                                          int& blind_sections, std::vector<std::vector<Vec3>>& followed) {
+                                          int& blind_sections, int& slab_sections,
+                                          std::vector<std::vector<Vec3>>& followed) {
   std::vector<std::vector<Vec3>> pieces;
   const double min_step = std::max(0.25 * g.gap, 1e-3);
   for (const auto& raw : join_at_junctions(cuts, g.gap)) {
@@ -832,7 +876,6 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
     const int n = static_cast<int>(pts.size());
     if (n < 2) continue;  // a cut shorter than the gap cuts nothing
     std::vector<Section> sections(n);
-    std::vector<char> blind(n, 0);
     for (int i = 0; i < n; ++i) {
       const int prev = closed ? (i + n - 1) % n : std::max(i - 1, 0);
       const int next = closed ? (i + 1) % n : std::min(i + 1, n - 1);
@@ -848,34 +891,41 @@ std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& 
       double depth = g.depth;
       if (const auto hit = field.index().ray_cast(pts[i] - 1e-4 * normal, -normal))
         depth = std::min(depth, 0.45 * (hit->t + 1e-4));
-      bool is_blind = false;
-      const double h = cut_height(field, pts[i], normal, b, depth, g, is_blind);
-      sections[i] = {pts[i], normal, b, depth, h};
-      blind[i] = is_blind;
+      sections[i] = make_section(field, pts[i], normal, b, depth, g);
     }
     const int segments = closed ? n : n - 1;
-    // Lower both ends of a piece that runs into another part, a step at a time, until none does
-    // (each lowering is rechecked with the neighbours it shares a section with).
+    // A piece that runs into another part or nicks the wall between its sections: narrow both
+    // ends to slabs, then lower them a step at a time, until none does (each change is rechecked
+    // with the neighbours it shares a section with).
     const double step = 0.125 * g.thickness;
     for (bool changed = true; changed;) {
       changed = false;
       for (int i = 0; i < segments; ++i) {
         Section& a = sections[i];
         Section& c = sections[(i + 1) % n];
-        if (std::max(a.h, c.h) <= step || !piece_hits_other_part(field, a, c, g)) continue;
-        for (const int k : {i, (i + 1) % n}) {
-          sections[k].h = std::max(step, sections[k].h - step);
-          blind[k] = 1;
+        if (std::max(a.h, c.h) <= step || !piece_hits_wall(field, a, c, g)) continue;
+        for (Section* sec : {&a, &c}) {
+          if (sec->tan_half > 0) {
+            sec->tan_half = 0;
+            sec->blind = false;
+            sec->h = cut_height(field, sec->p, sec->n, sec->b, sec->depth, 0.0, g, sec->blind);
+          } else {
+            sec->h = std::max(step, sec->h - step);
+            sec->blind = true;
+          }
         }
         changed = true;
       }
     }
-    for (int i = 0; i < n; ++i) blind_sections += blind[i];
+    for (const Section& sec : sections) {
+      blind_sections += sec.blind;
+      slab_sections += sec.tan_half == 0 && g.tan_half > 0;
+    }
     for (int i = 0; i < segments; ++i) {
       std::vector<Vec3> hull;
       for (const Section* sec : {&sections[i], &sections[(i + 1) % n]}) {
-        const auto corners = cut_section(sec->p, sec->n, sec->b, sec->depth, sec->h, g);
-        hull.insert(hull.end(), corners.begin(), corners.end());
+        const auto c = corners(*sec, g);
+        hull.insert(hull.end(), c.begin(), c.end());
       }
       pieces.push_back(std::move(hull));
     }
@@ -1243,7 +1293,8 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
                              options.cut_depth_mm, t, margin};
   std::vector<std::vector<Vec3>> followed;
   const std::vector<std::vector<Vec3>> pieces =
-      cut_pieces(cuts, field, geometry, result.stats.blind_cut_sections, followed);
+      cut_pieces(cuts, field, geometry, result.stats.blind_cut_sections,
+                 result.stats.slab_cut_sections, followed);
   result.stats.cut_pieces = static_cast<int>(pieces.size());
   std::vector<Mesh> channels;
   for (const VentChannel& ch : result.channels) channels.push_back(channel_mesh(ch));

@@ -405,6 +405,48 @@ TEST(MoldSolid, CutPieceStopsShortOfAPartBulgingBetweenItsSections) {
   EXPECT_FALSE(solid.contains(Vec3(0, 0, 30.2)));  // the cut is open at the wall
 }
 
+// A block 20 × 20 × 10 mm with a slot 1.5 mm wide and 6 mm deep along y through its top: the
+// profile (x, z) extruded from y = 0 to 20.
+Mesh slotted_block() {
+  const std::array<std::array<double, 2>, 8> profile{{{0, 0}, {20, 0}, {20, 10}, {10.75, 10},
+                                                      {10.75, 4}, {9.25, 4}, {9.25, 10}, {0, 10}}};
+  Mesh m;
+  for (const double y : {0.0, 20.0})
+    for (const auto& q : profile) m.positions.emplace_back(q[0], y, q[1]);
+  // The profile's triangles, counter-clockwise in (x, z), which faces −y: the cap at y = 0.
+  const std::array<Tri, 6> cap{{{0, 1, 4}, {1, 2, 3}, {1, 3, 4}, {0, 4, 5}, {0, 5, 6}, {0, 6, 7}}};
+  for (const Tri& t : cap) {
+    m.faces.push_back({t[0], t[1], t[2]});
+    m.faces.push_back({t[0] + 8, t[2] + 8, t[1] + 8});
+  }
+  for (int i = 0; i < 8; ++i) {
+    const int j = (i + 1) % 8;
+    m.faces.push_back({i, j + 8, j});
+    m.faces.push_back({i, i + 8, j + 8});
+  }
+  return m;
+}
+
+TEST(MoldSolid, CutUpANarrowSlotNarrowsToASlab) {
+  // A cut along the bottom of the slot: the shell fills the slot, so the cut must rise 9 mm up
+  // it. The V (30°) would reach the slot's walls; a slab as wide as the gap fits and opens the
+  // shell all the way, leaving the walls' material beside it.
+  const Mesh object = slotted_block();
+  ASSERT_NEAR(signed_volume(object), 20 * (200 - 1.5 * 6), 1e-9);
+  const std::vector<std::vector<Vec3>> cuts{{Vec3(10, 3, 4), Vec3(10, 10, 4), Vec3(10, 17, 4)}};
+  const MoldSolid mold = build_mold_solid(object, cuts, no_vents());
+  dump(mold.solid, "slot");
+  expect_clean_solid(mold.solid);
+  EXPECT_GT(mold.stats.slab_cut_sections, 0);
+  EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
+  const SpatialIndex solid(mold.solid);
+  for (const double z : {4.1, 7.0, 9.9, 11.0}) {
+    EXPECT_FALSE(solid.contains(Vec3(10, 10, z))) << "z " << z << ": the cut is open";
+    EXPECT_TRUE(solid.contains(Vec3(9.35, 10, z))) << "z " << z << ": material beside the slab";
+    EXPECT_TRUE(solid.contains(Vec3(10.65, 10, z))) << "z " << z << ": material beside the slab";
+  }
+}
+
 TEST(MoldSolid, BadInputIsRejected) {
   Mesh open = shapes::cylinder(5, 10, 16, 2, false);
   EXPECT_THROW(build_mold_solid(open, {}), InputError);
