@@ -824,14 +824,26 @@ bool piece_hits_wall(const ObjectField& field, const Section& a, const Section& 
   if (hull.number_of_faces() == 0) return false;  // flat: cuts nothing
   const Vec3 chord = c.p - a.p;
   const double chord2 = chord.squaredNorm();
+  // Balls known to hold no surface point within 0.5 mm (both tests need one nearer): samples in
+  // them need no query (the distance is 1-Lipschitz). The last few are kept.
+  std::array<std::pair<Vec3, double>, 8> clear;
+  clear.fill({Vec3::Zero(), 0.0});
+  int next_clear = 0;
   auto hits = [&](const Vec3& q) {
     const double u = chord2 > 0 ? std::clamp((q - a.p).dot(chord) / chord2, 0.0, 1.0) : 0.0;
     const Vec3 on_line = a.p + u * chord;
     const Vec3 dir = ((1 - u) * a.n + u * c.n).normalized();
     const double s = (q - on_line).dot(dir);
     if (s <= 0) return false;  // the foot of the prism, inside the object
+    for (const auto& [centre, radius] : clear)
+      if ((q - centre).squaredNorm() < radius * radius) return false;
     const ClosestPoint cp = field.closest(q);
-    return near_other_part(field, cp, s, dir) || nicks_wall(field, cp, q, s, on_line, g);
+    if (near_other_part(field, cp, s, dir) || nicks_wall(field, cp, q, s, on_line, g)) return true;
+    if (cp.distance > 0.6 && field.outside(q, cp)) {
+      clear[next_clear] = {q, cp.distance - 0.5};
+      next_clear = (next_clear + 1) % static_cast<int>(clear.size());
+    }
+    return false;
   };
   const double spacing = 0.4;
   for (const auto f : hull.faces()) {
