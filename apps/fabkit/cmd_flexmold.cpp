@@ -45,7 +45,10 @@ struct FlexmoldArgs {
   double max_stretch = 1.5;
   std::string patches = "auto";
   int patch_count = 0;  // 0: from the surface area
-  int resolution = 40;  // simulation mesh: edges per bounding-box diagonal
+  // Simulation mesh: edges per bounding-box diagonal. 30 (edges ≈ 5 mm at 100 mm) gives the same
+  // piece counts as 40 on hand, bunny00, eight, sphere, cylinder and a torus, in about half the
+  // time (BENCHMARKS.md 2026-12-17 10:30).
+  int resolution = 30;
   double shaking_angle_deg = 10.0;
   unsigned seed = 1;
   std::string repair = "auto";
