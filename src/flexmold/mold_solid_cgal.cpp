@@ -803,8 +803,6 @@ std::vector<std::vector<Vec3>> join_at_junctions(const std::vector<std::vector<V
   return out;
 }
 
-// `followed` receives each cut as the prisms follow it (refined onto the surface; a closed cut
-// ends with its first point again).
 // cut_height checks each cross-section on its own, but a prism piece is the convex hull of two,
 // which can reach where neither section does: another part of the object bulging between them (a
 // finger beside the cut, closer at mid-chord than at either end; measured on hand at --resolution
@@ -865,6 +863,8 @@ bool piece_hits_wall(const ObjectField& field, const Section& a, const Section& 
   return false;
 }
 
+// `followed` receives each cut as the prisms follow it (refined onto the surface; a closed cut
+// ends with its first point again).
 std::vector<std::vector<Vec3>> cut_pieces(const std::vector<std::vector<Vec3>>& cuts,
                                           const ObjectField& field, const CutGeometry& g,
                                           int& blind_sections, int& slab_sections,
