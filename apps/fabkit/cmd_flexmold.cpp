@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <numeric>
 
@@ -146,6 +147,15 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     return merge_by_normals(sim, topology, layout, kPi / 16);
   };
 
+  // The mold's outer surface and vents depend on the object alone: built on a thread of their
+  // own while the cuts are optimized (the simulations leave part of the two cores idle).
+  MoldOptions mold_options;
+  mold_options.thickness_mm = thickness;
+  mold_options.cut_gap_mm = gap;
+  mold_options.vents.shaking_angle_deg = args.shaking_angle_deg;
+  std::future<MoldSolid> mold_base =
+      std::async(std::launch::async, [&object, mold_options] { return build_mold_base(object, mold_options); });
+
   // Greedy cut removal by simulated extraction.
   const CastObject cast(sim);
   CutOptimizerResult best;
@@ -218,11 +228,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   MoldSolid mold;
   {
     auto stage = report.stage("mold", &progress);
-    MoldOptions o;
-    o.thickness_mm = thickness;
-    o.cut_gap_mm = gap;
-    o.vents.shaking_angle_deg = args.shaking_angle_deg;
-    mold = build_mold_solid(object, cut_lines, o);
+    mold = build_mold_solid(object, cut_lines, mold_options, mold_base.get());
   }
 
   {
@@ -301,6 +307,9 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["boolean_retries"] = mold.stats.boolean_retries;
   stats["blind_cut_sections"] = mold.stats.blind_cut_sections;
   stats["slab_cut_sections"] = mold.stats.slab_cut_sections;
+  stats["mold_seconds"] = {{"offset", mold.stats.seconds_offset},     {"vents", mold.stats.seconds_vents},
+                           {"prisms", mold.stats.seconds_prisms},     {"booleans", mold.stats.seconds_booleans},
+                           {"check", mold.stats.seconds_check}};
   stats["repair_hausdorff_mm"] = repair.hausdorff_mm;
   Json history = Json::array();
   for (const auto& h : best.history) history.push_back({{"removals", h[0]}, {"cut_length_mm", h[1]}, {"max_stretch", h[2]}});

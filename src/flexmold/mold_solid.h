@@ -46,8 +46,12 @@ struct MoldStats {
   int boolean_retries = 0;     //!< booleans redone with a larger general-position shift
   int blocked_vents = 0;       //!< channels with no clear way out within 45° of up (cut along up
                                //!< through what is above)
-  double seconds_offset = 0;  //!< checks and the outer surface
-  double seconds_cuts = 0;    //!< prisms, channels, booleans and their check
+  double seconds_offset = 0;    //!< checks and the outer surface
+  double seconds_vents = 0;     //!< casting orientation, maxima, vent channels
+  double seconds_prisms = 0;    //!< cut prism pieces (sections, heights, wall checks)
+  double seconds_booleans = 0;  //!< hulls, booleans and their check (retries included)
+  double seconds_cuts = 0;      //!< prisms, channels, booleans and their check
+  double seconds_check = 0;     //!< volumes and the inner-surface Hausdorff distance
   double seconds_total = 0;
 };
 
@@ -97,5 +101,15 @@ Mesh offset_surface(const Mesh& object, double distance_mm, double facet_size_mm
 //! operation fails.
 MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec3>>& cuts,
                            const MoldOptions& options = {});
+
+//! The parts of the mold that depend on the object alone: the input checks, the outer offset
+//! surface (`outer`, §4.3) and, with air_vents, the casting orientation, plan and channels
+//! (§4.3.1); `solid` stays empty. They can be built ahead, e.g. on another thread while the cuts
+//! are still being optimized, and finished by the overload below. Throws as build_mold_solid.
+MoldSolid build_mold_base(const Mesh& object, const MoldOptions& options = {});
+
+//! build_mold_solid from a `base` that build_mold_base made from the same object and options.
+MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec3>>& cuts,
+                           const MoldOptions& options, MoldSolid base);
 
 }  // namespace fabkit::flexmold

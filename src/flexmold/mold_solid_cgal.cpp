@@ -1260,8 +1260,25 @@ double inner_surface_hausdorff(const Mesh& object, const ObjectField& field, con
 
 }  // namespace
 
-MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec3>>& cuts,
-                           const MoldOptions& options) {
+namespace {
+
+struct OuterParameters {
+  double facet_size, facet_distance, margin;
+};
+
+OuterParameters outer_parameters(const MoldOptions& options) {
+  const double t = options.thickness_mm;
+  OuterParameters p;
+  p.facet_size = options.facet_size_mm > 0 ? options.facet_size_mm : t;
+  p.facet_distance = options.facet_distance_mm > 0 ? options.facet_distance_mm : t / 25.0;
+  // How far beyond the meshed outer surface cuts and channels reach, to cut it cleanly.
+  p.margin = std::max(3 * p.facet_distance, 0.05 * t);
+  return p;
+}
+
+}  // namespace
+
+MoldSolid build_mold_base(const Mesh& object, const MoldOptions& options) {
   const auto t_start = Clock::now();
   check_options(options);
   if (object.empty()) throw InputError("mold: the object has no faces");
@@ -1269,34 +1286,46 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
   if (!(signed_volume(object) > 0))
     throw InputError("mold: the object is inside out (negative volume); reorient it");
   check_manifold_and_self_intersection_free(object, "mold: the object");
-
-  const double t = options.thickness_mm;
-  const double facet_size = options.facet_size_mm > 0 ? options.facet_size_mm : t;
-  const double facet_distance =
-      options.facet_distance_mm > 0 ? options.facet_distance_mm : t / 25.0;
-  // How far beyond the meshed outer surface cuts and channels reach, to cut it cleanly.
-  const double margin = std::max(3 * facet_distance, 0.05 * t);
+  const OuterParameters outer = outer_parameters(options);
   MoldSolid result;
   const ObjectField field(object);
 
-  // §4.3: "the initial surface is first inflated" — the outer offset shell, and the object itself
-  // (reversed) as the cavity wall.
-  result.outer = mesh_offset(object, field, t, facet_size, facet_distance);
+  // §4.3: "the initial surface is first inflated" — the outer offset shell.
+  result.outer = mesh_offset(object, field, options.thickness_mm, outer.facet_size, outer.facet_distance);
   result.stats.outer_faces = result.outer.num_faces();
-  Mesh shell = result.outer;
-  Mesh cavity = object;
-  for (Tri& f : cavity.faces) std::swap(f[1], f[2]);
-  append(shell, cavity);
   result.stats.seconds_offset = seconds_since(t_start);
 
   // §4.3.1: orientation, maxima, shaking cover; a channel per kept maximum.
+  const auto t_vents = Clock::now();
   if (options.air_vents) {
     result.plan = plan_vents(object, options.vents);
     result.casting_rotation = rotation_to_z(result.plan.up);
     result.channels =
-        vent_channels(object, field, result.plan, options, margin, result.stats.blocked_vents);
+        vent_channels(object, field, result.plan, options, outer.margin, result.stats.blocked_vents);
     result.stats.air_vents = static_cast<int>(result.channels.size());
   }
+  result.stats.seconds_vents = seconds_since(t_vents);
+  return result;
+}
+
+MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec3>>& cuts,
+                           const MoldOptions& options) {
+  return build_mold_solid(object, cuts, options, build_mold_base(object, options));
+}
+
+MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec3>>& cuts,
+                           const MoldOptions& options, MoldSolid base) {
+  FABKIT_ASSERT(!base.outer.empty(), "build_mold_solid: the base has no outer surface (use build_mold_base)");
+  const auto t_start = Clock::now();
+  const double t = options.thickness_mm;
+  const double margin = outer_parameters(options).margin;
+  MoldSolid result = std::move(base);
+  const ObjectField field(object);
+  // The shell: the outer surface and the object itself (reversed) as the cavity wall.
+  Mesh shell = result.outer;
+  Mesh cavity = object;
+  for (Tri& f : cavity.faces) std::swap(f[1], f[2]);
+  append(shell, cavity);
 
   // §4.3: "cuts are modeled as solid V-shaped prisms and finally subtracted from the volume".
   const auto t_cuts = Clock::now();
@@ -1308,6 +1337,7 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
       cut_pieces(cuts, field, geometry, result.stats.blind_cut_sections,
                  result.stats.slab_cut_sections, followed);
   result.stats.cut_pieces = static_cast<int>(pieces.size());
+  result.stats.seconds_prisms = seconds_since(t_cuts);
   std::vector<Mesh> channels;
   for (const VentChannel& ch : result.channels) channels.push_back(channel_mesh(ch));
   // Cuts often meet the object in exactly degenerate ways (a cut along a symmetric mesh's equator
@@ -1349,13 +1379,17 @@ MoldSolid build_mold_solid(const Mesh& object, const std::vector<std::vector<Vec
                   "the mold is not closed or intersects itself after rounding the booleans");
   }
   result.stats.seconds_cuts = seconds_since(t_cuts);
+  result.stats.seconds_booleans = result.stats.seconds_cuts - result.stats.seconds_prisms;
+  const auto t_check = Clock::now();
 
   result.stats.cast_volume_ml = signed_volume(object) / 1000.0;
   result.stats.mold_volume_ml = signed_volume(result.solid) / 1000.0;
   result.stats.inner_surface_hausdorff_mm = inner_surface_hausdorff(
       object, field, result.solid, followed, result.channels, options.cut_gap_mm,
       result.stats.hausdorff_at);
-  result.stats.seconds_total = seconds_since(t_start);
+  result.stats.seconds_check = seconds_since(t_check);
+  result.stats.seconds_total =
+      result.stats.seconds_offset + result.stats.seconds_vents + seconds_since(t_start);
   return result;
 }
 
