@@ -447,6 +447,27 @@ TEST(MoldSolid, CutUpANarrowSlotNarrowsToASlab) {
   }
 }
 
+// Not yet: the outputs should be byte-identical for the same input (docs/ARCHITECTURE.md,
+// Conventions), but CGAL's Surface_mesher, which meshes the outer surface, keys maps by the
+// addresses of the elements it creates (CGAL issue #6240: fixed for Mesh_3, not for
+// Surface_mesher), so two runs give slightly different outer surfaces (hand: mold volumes equal
+// to 1e-12). Kept as the target: a torus with its two cuts and its vents, built twice.
+TEST(MoldSolid, DISABLED_SameInputSameSolid) {
+  const Mesh torus = shapes::torus(30, 12, 48, 24);
+  std::vector<std::vector<Vec3>> cuts;
+  for (const Polyline3& loop : slice_plane(torus, Vec3::Zero(), Vec3::UnitY())) {
+    std::vector<Vec3> pts = loop.points;
+    pts.push_back(pts.front());
+    cuts.push_back(pts);
+  }
+  const MoldSolid first = build_mold_solid(torus, cuts);
+  const MoldSolid second = build_mold_solid(torus, cuts);
+  EXPECT_EQ(first.outer.positions, second.outer.positions);
+  EXPECT_EQ(first.outer.faces, second.outer.faces);
+  EXPECT_EQ(first.solid.positions, second.solid.positions);
+  EXPECT_EQ(first.solid.faces, second.solid.faces);
+}
+
 TEST(MoldSolid, BadInputIsRejected) {
   Mesh open = shapes::cylinder(5, 10, 16, 2, false);
   EXPECT_THROW(build_mold_solid(open, {}), InputError);
