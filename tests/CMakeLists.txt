@@ -53,6 +53,7 @@ fabkit_add_test(test_assembly_html joinery/test_assembly_html.cpp fast fabkit_jo
 fabkit_add_test(test_patches flexmold/test_patches.cpp fast fabkit_flexmold fabkit_core_field)
 fabkit_add_test(test_shell_sim flexmold/test_shell_sim.cpp fast fabkit_flexmold)
 fabkit_add_test(test_vents flexmold/test_vents.cpp fast fabkit_flexmold)
+fabkit_add_test(test_remesh flexmold/test_remesh.cpp fast fabkit_flexmold)
 fabkit_add_test(test_mold_solid flexmold/test_mold_solid.cpp fast fabkit_flexmold fabkit_core_repair)
 fabkit_add_test(test_cut_optimizer flexmold/test_cut_optimizer.cpp fast fabkit_flexmold)
 fabkit_add_test(test_cut_optimizer_slow flexmold/test_cut_optimizer.cpp slow fabkit_flexmold)

@@ -12,7 +12,8 @@ namespace fabkit::flexmold {
 //! Isotropic remesh (CGAL Polygon_mesh_processing::isotropic_remeshing: split / collapse / flip /
 //! tangential relaxation, vertices projected back onto the input) to edges of about
 //! `target_edge_mm`, `iterations` rounds. Sharp edges (dihedral angle above `feature_angle_deg`)
-//! are kept as constrained polylines. The input must be closed and manifold; the result is too.
+//! are kept as constrained polylines, except polylines shorter than twice the target (noise at
+//! this scale, which left slivers). The input must be closed and manifold; the result is too.
 //! Throws InputError for a non-positive target or an empty mesh.
 Mesh remesh_uniform(const Mesh& mesh, double target_edge_mm, int iterations = 3, double feature_angle_deg = 60.0);
 

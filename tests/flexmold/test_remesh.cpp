@@ -1,0 +1,65 @@
+// The simulation mesh (flexmold/remesh.h): CGAL isotropic remeshing that keeps real sharp
+// features (a cube's edges) and drops sharp polylines too short to matter at the target size,
+// which otherwise leave slivers (measured on armadillo: 120 faces under 10°).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/mesh.h"
+#include "core/shapes.h"
+#include "flexmold/remesh.h"
+#include "testing.h"
+
+namespace fabkit::flexmold {
+namespace {
+
+double min_angle_deg(const Mesh& m) {
+  double worst = 180;
+  for (const Tri& f : m.faces)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 a = m.positions[f[k]], b = m.positions[f[(k + 1) % 3]], c = m.positions[f[(k + 2) % 3]];
+      const double cosine = (b - a).normalized().dot((c - a).normalized());
+      worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi);
+    }
+  return worst;
+}
+
+TEST(Remesh, KeepsTheEdgesAndCornersOfACube) {
+  const Mesh cube = shapes::cube(40.0, 4);
+  const Mesh out = remesh_uniform(cube, 5.0);
+  EXPECT_GT(out.num_faces(), cube.num_faces());
+  for (const Vec3& corner : {Vec3(0, 0, 0), Vec3(40, 0, 0), Vec3(0, 40, 0), Vec3(0, 0, 40), Vec3(40, 40, 0),
+                             Vec3(40, 0, 40), Vec3(0, 40, 40), Vec3(40, 40, 40)}) {
+    double nearest = 1e9;
+    for (const Vec3& p : out.positions) nearest = std::min(nearest, (p - corner).norm());
+    EXPECT_LT(nearest, 1e-6) << corner.transpose();
+  }
+  // Every vertex stays on the cube's surface: one coordinate at 0 or 40.
+  for (const Vec3& p : out.positions) {
+    double off = 1e9;
+    for (int k = 0; k < 3; ++k) off = std::min({off, std::abs(p[k]), std::abs(p[k] - 40.0)});
+    EXPECT_LT(off, 1e-6) << p.transpose();
+  }
+}
+
+TEST(Remesh, ArmadillosShortCreasesLeaveNoSlivers) {
+  // armadillo (52k faces, scanned) at 100 mm and the flexmold default D/30: its 125 sharp edges
+  // lie in short runs. Kept as constraints they left 120 faces with an angle under 10°, on
+  // which the simulated stretch blew up (29–70) so that no initial patch came off.
+  const Mesh armadillo = testing::load_model_scaled("armadillo", 100.0);
+  const Mesh out = remesh_uniform(armadillo, bounding_box(armadillo).diagonal() / 30.0);
+  int slivers = 0;
+  for (const Tri& f : out.faces) {
+    Mesh one;
+    one.positions = {out.positions[f[0]], out.positions[f[1]], out.positions[f[2]]};
+    one.faces = {{0, 1, 2}};
+    slivers += min_angle_deg(one) < 10.0;
+  }
+  EXPECT_EQ(slivers, 0);
+  EXPECT_GT(min_angle_deg(out), 5.0);
+}
+
+}  // namespace
+}  // namespace fabkit::flexmold
