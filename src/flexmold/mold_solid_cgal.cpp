@@ -620,6 +620,12 @@ bool nicks_wall(const ObjectField& field, const ClosestPoint& c, const Vec3& q, 
   return c.distance < 0.05 || !field.outside(q, c);
 }
 
+// Where a cut prism must stop: at another part of the object, or at the wall beside the cut.
+bool cut_blocked(const ObjectField& field, const ClosestPoint& c, const Vec3& q, double s, const Vec3& dir,
+                 const Vec3& on_line, const CutGeometry& g) {
+  return near_other_part(field, c, s, dir) || nicks_wall(field, c, q, s, on_line, g);
+}
+
 // Height of the section above p: the smallest s ≥ thickness (in steps) at which the section's top
 // edge is beyond the outer surface by `margin` (concave regions need more than the thickness).
 // If the shell is pinched against another part of the object first, or the V would nick the
@@ -633,7 +639,7 @@ double cut_height(const ObjectField& field, const Vec3& p, const Vec3& n, const 
     bool beyond = s >= g.thickness + g.margin;
     for (const Vec3& q : {Vec3(sec[2]), Vec3(sec[3]), Vec3(p + s * n)}) {
       const ClosestPoint c = field.closest(q);
-      if (near_other_part(field, c, s, n) || nicks_wall(field, c, q, s, p, g)) {
+      if (cut_blocked(field, c, q, s, n, p, g)) {
         blind = true;
         return last;
       }
@@ -836,7 +842,7 @@ bool piece_hits_wall(const ObjectField& field, const Section& a, const Section& 
     for (const auto& [centre, radius] : clear)
       if ((q - centre).squaredNorm() < radius * radius) return false;
     const ClosestPoint cp = field.closest(q);
-    if (near_other_part(field, cp, s, dir) || nicks_wall(field, cp, q, s, on_line, g)) return true;
+    if (cut_blocked(field, cp, q, s, dir, on_line, g)) return true;
     if (cp.distance > 0.6 && field.outside(q, cp)) {
       clear[next_clear] = {q, cp.distance - 0.5};
       next_clear = (next_clear + 1) % static_cast<int>(clear.size());

@@ -15,14 +15,13 @@
 namespace fabkit::flexmold {
 namespace {
 
-double min_angle_deg(const Mesh& m) {
+double face_min_angle_deg(const Mesh& m, const Tri& f) {
   double worst = 180;
-  for (const Tri& f : m.faces)
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 a = m.positions[f[k]], b = m.positions[f[(k + 1) % 3]], c = m.positions[f[(k + 2) % 3]];
-      const double cosine = (b - a).normalized().dot((c - a).normalized());
-      worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi);
-    }
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 a = m.positions[f[k]], b = m.positions[f[(k + 1) % 3]], c = m.positions[f[(k + 2) % 3]];
+    const double cosine = (b - a).normalized().dot((c - a).normalized());
+    worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi);
+  }
   return worst;
 }
 
@@ -51,14 +50,14 @@ TEST(Remesh, ArmadillosShortCreasesLeaveNoSlivers) {
   const Mesh armadillo = testing::load_model_scaled("armadillo", 100.0);
   const Mesh out = remesh_uniform(armadillo, bounding_box(armadillo).diagonal() / 30.0);
   int slivers = 0;
+  double worst = 180;
   for (const Tri& f : out.faces) {
-    Mesh one;
-    one.positions = {out.positions[f[0]], out.positions[f[1]], out.positions[f[2]]};
-    one.faces = {{0, 1, 2}};
-    slivers += min_angle_deg(one) < 10.0;
+    const double angle = face_min_angle_deg(out, f);
+    slivers += angle < 10.0;
+    worst = std::min(worst, angle);
   }
   EXPECT_EQ(slivers, 0);
-  EXPECT_GT(min_angle_deg(out), 5.0);
+  EXPECT_GT(worst, 5.0);
 }
 
 }  // namespace
