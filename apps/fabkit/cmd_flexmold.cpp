@@ -168,6 +168,12 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     auto stage = report.stage("cuts", &progress);
     CutOptimizerOptions o;
     o.max_stretch = args.max_stretch;
+    // A greedy run that ends in several pieces goes on with its kept cuts split into segments of
+    // D/10, then D/20, so that part of a border can go and the rest stay as a slit (armadillo:
+    // 2 pieces → 1). With several methods only the best attempt is refined, after the others:
+    // on ChineseDragon-10kv refining all three attempts took 255 s of 270.
+    const double segment_mm = diagonal / 10.0;
+    o.segment_length_mm = methods.size() == 1 ? segment_mm : 0.0;
     o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
     const auto kept_length = [](const CutOptimizerResult& r) {
       double l = 0.0;
@@ -189,7 +195,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
       }
       const double length = kept_length(result);
       attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
-                          {"initial_feasible", true}, {"final_pieces", result.pieces.patches}, {"cut_length_mm", length},
+                          {"initial_feasible", true}, {"final_pieces", result.pieces.patches}, {"refinements", result.refinements}, {"cut_length_mm", length},
                           {"max_stretch", result.max_stretch}});
       if (!found || result.pieces.patches < best.pieces.patches ||
           (result.pieces.patches == best.pieces.patches && length < best_length)) {
@@ -201,6 +207,20 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
         found = true;
       }
       if (best.pieces.patches == 1) break;
+    }
+    if (found && best.pieces.patches > 1 && o.segment_length_mm == 0.0) {
+      o.segment_length_mm = segment_mm;
+      CutOptimizerResult result = optimize_cuts(cast, sim, topology, initial, o);
+      const double length = kept_length(result);
+      attempts.push_back({{"patches", method_used}, {"initial_patches", initial_patches},
+                          {"merged_patches", initial.patches}, {"initial_feasible", true},
+                          {"final_pieces", result.pieces.patches}, {"refinements", result.refinements},
+                          {"cut_length_mm", length}, {"max_stretch", result.max_stretch}});
+      if (result.pieces.patches < best.pieces.patches ||
+          (result.pieces.patches == best.pieces.patches && length < best_length)) {
+        best = std::move(result);
+        best_length = length;
+      }
     }
     if (!found)
       throw InfeasibleError(args.mesh + ": even the initial patches cannot be peeled off under --max-stretch " +
@@ -297,6 +317,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["simulation_vertex_steps"] = best.simulation_vertex_steps;
   stats["simulation_seconds"] = best.simulation_seconds;
   stats["removals"] = best.removals;
+  stats["refinements"] = best.refinements;
   stats["kept_cuts"] = {{"closed_piece", best.kept_closed}, {"stuck", best.kept_stuck},
                         {"over_max_stretch", best.kept_over_stretch}};
   stats["cast_volume_ml"] = mold.stats.cast_volume_ml;

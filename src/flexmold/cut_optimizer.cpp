@@ -17,6 +17,7 @@
 #include <numeric>
 #include <set>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 #include "core/error.h"
@@ -117,6 +118,9 @@ void check_options(const CutOptimizerOptions& o) {
   if (!(o.abort_percentile >= 0.0 && o.abort_percentile <= 1.0))
     throw InputError("optimize_cuts: abort_percentile must be in [0, 1]");
   if (o.max_removals < -1) throw InputError("optimize_cuts: max_removals must be >= -1");
+  if (!(o.segment_length_mm >= 0.0 && std::isfinite(o.segment_length_mm)))
+    throw InputError("optimize_cuts: segment_length_mm must be a finite number >= 0");
+  if (o.refine_rounds < 0) throw InputError("optimize_cuts: refine_rounds must be >= 0");
 }
 
 class Optimizer {
@@ -154,6 +158,8 @@ class Optimizer {
 
   void check_initial_patches(const PatchLayout& initial);
   void greedy();
+  bool refine(double max_length);
+  int piece_count();
   void finish();
   std::vector<std::vector<int>> faces_of_patches() const;
   bool patch_has_border(const std::vector<int>& faces, int patch) const;
@@ -181,6 +187,11 @@ class Optimizer {
   std::vector<Entry> entries_;                // per polyline
   std::set<std::pair<double, int>> heap_;     // (key, polyline) of the kept polylines
   double threshold_ = 1.0;                    // the dynamic abort threshold, never lowered
+  int last_removed_ = -1;                     // the polyline of the last removal
+  Vec3 midpoint(int polyline) const {
+    const std::vector<int>& v = result_.cuts.polylines[polyline].vertices;
+    return mesh_.positions[v[v.size() / 2]];
+  }
 };
 
 std::vector<std::vector<int>> Optimizer::faces_of_patches() const {
@@ -312,10 +323,25 @@ double Optimizer::abort_threshold() {
 bool Optimizer::simulate_round() {
   const double threshold = abort_threshold();
   std::vector<int> batch;
-  for (auto it = heap_.begin(); it != heap_.end() && static_cast<int>(batch.size()) < opt_.batch; ++it) {
-    const State state = entries_[it->second].state;
-    if (state == State::kExact) break;
-    if (state != State::kInfeasible) batch.push_back(it->second);
+  auto it = heap_.begin();
+  for (; it != heap_.end() && static_cast<int>(batch.size()) < opt_.batch; ++it) {
+    const Entry& e = entries_[it->second];
+    if (e.state == State::kExact || e.key > opt_.max_stretch) break;
+    if (e.state != State::kInfeasible) batch.push_back(it->second);
+  }
+  if (batch.empty()) {
+    // Only candidates that were infeasible before their piece changed are left. A removal
+    // mostly changes the stretch near it (a segment next to a removed one now ends in a slit),
+    // so the nearest to the last removal are simulated first, not the smallest old scores: on
+    // ChineseDragon-10kv after the refinements these re-evaluations were 1710 of 2086 simulations.
+    std::vector<std::tuple<double, double, int>> stale;  // (distance to the last removal, key, id)
+    for (; it != heap_.end(); ++it)
+      if (entries_[it->second].state == State::kStale)
+        stale.emplace_back(last_removed_ < 0 ? 0.0 : (midpoint(it->second) - midpoint(last_removed_)).norm(),
+                           it->first, it->second);
+    const std::size_t take = std::min<std::size_t>(stale.size(), opt_.batch);
+    std::partial_sort(stale.begin(), stale.begin() + take, stale.end());
+    for (std::size_t i = 0; i < take; ++i) batch.push_back(std::get<2>(stale[i]));
   }
   if (batch.empty()) return false;
   std::vector<PieceSpec> specs(batch.size());
@@ -377,6 +403,7 @@ void Optimizer::accept(int polyline) {
   piece_face_max_[c] = std::move(e.face_max);
   heap_.erase({e.key, polyline});
   result_.kept[polyline] = 0;
+  last_removed_ = polyline;
   ++result_.removals;
   for (int q = 0; q < static_cast<int>(cuts.polylines.size()); ++q) {
     if (!result_.kept[q]) continue;
@@ -399,10 +426,9 @@ double Optimizer::layout_max_stretch() {
 }
 
 // Thesis "Greedy Optimization": remove the best polyline while its score is ≤ max_stretch.
+// Runs on the entries and heap as they are: all unevaluated at the start, partly after refine().
 void Optimizer::greedy() {
   const int polylines = static_cast<int>(result_.cuts.polylines.size());
-  entries_.assign(polylines, Entry{});
-  for (int i = 0; i < polylines; ++i) heap_.insert({-kInf, i});
   while (!heap_.empty() && (opt_.max_removals < 0 || result_.removals < opt_.max_removals)) {
     const int id = heap_.begin()->second;
     if (entries_[id].state == State::kExact) {
@@ -414,6 +440,37 @@ void Optimizer::greedy() {
       break;  // every removal left is known infeasible for the current pieces
     }
   }
+}
+
+int Optimizer::piece_count() {
+  int count = 0;
+  for (int p = 0; p < result_.patches.patches; ++p) count += pieces_.find(p) == p;
+  return count;
+}
+
+// Splits the kept polylines longer than max_length (split_polylines). A polyline left whole keeps
+// its entry (its piece and slits are unchanged); the segments start unevaluated. False if nothing
+// was split.
+bool Optimizer::refine(double max_length) {
+  std::vector<int> origin;
+  CutLayout split = split_polylines(mesh_, result_.cuts, result_.kept, max_length, origin);
+  if (split.polylines.size() == result_.cuts.polylines.size()) return false;
+  std::vector<int> parts(result_.cuts.polylines.size(), 0);
+  for (int o : origin) ++parts[o];
+  std::vector<char> kept(origin.size());
+  std::vector<Entry> entries(origin.size());
+  heap_.clear();
+  for (std::size_t j = 0; j < origin.size(); ++j) {
+    kept[j] = result_.kept[origin[j]];
+    if (parts[origin[j]] == 1) entries[j] = std::move(entries_[origin[j]]);
+    if (kept[j]) heap_.insert({entries[j].key, static_cast<int>(j)});
+  }
+  result_.cuts = std::move(split);
+  result_.kept = std::move(kept);
+  last_removed_ = -1;
+  entries_ = std::move(entries);
+  ++result_.refinements;
+  return true;
 }
 
 void Optimizer::finish() {
@@ -438,7 +495,18 @@ CutOptimizerResult Optimizer::run(const PatchLayout& initial) {
   result_.cuts = border_polylines(mesh_, topology_, result_.patches);
   result_.kept.assign(result_.cuts.polylines.size(), 1);
   result_.history.push_back({0.0, cut_length(result_.cuts, result_.kept), result_.initial_worst_stretch});
-  if (result_.initial_feasible) greedy();
+  if (result_.initial_feasible) {
+    entries_.assign(result_.cuts.polylines.size(), Entry{});
+    for (int i = 0; i < static_cast<int>(entries_.size()); ++i) heap_.insert({-kInf, i});
+    greedy();
+    double length = opt_.segment_length_mm;
+    for (int round = 0; round < opt_.refine_rounds && length > 0.0 && piece_count() > 1; ++round, length /= 2) {
+      if (!refine(length)) continue;
+      progress(0.05, "more than one piece: cuts split into segments of " +
+                         std::to_string(static_cast<int>(std::lround(length))) + " mm");
+      greedy();
+    }
+  }
   finish();
   progress(1.0, "done");
   return std::move(result_);

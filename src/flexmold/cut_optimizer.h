@@ -18,7 +18,15 @@
 //    simulated without early abort when it reaches the top (up to max_stretch: beyond it a
 //    candidate is infeasible whatever its exact score).
 // The loop stops when every candidate left is known infeasible for the current pieces (stuck, a
-// closed piece, or above max_stretch), or after max_removals.
+// closed piece, or above max_stretch), or after max_removals. Once only candidates that were
+// infeasible before their piece changed are left, they are re-evaluated nearest to the last
+// removal first (its effect is mostly local), not by their old scores.
+//
+// Refinement (beyond the thesis, whose polylines are whole patch borders): when the loop ends in
+// more than one piece and segment_length_mm > 0, the kept polylines are split into segments
+// (split_polylines) and the loop goes on; removing one segment joins two pieces through it and
+// leaves the rest of that border as slits (Fig. 4.12–4.13). Measured: the 12-patch cube of
+// test_cut_optimizer 2 pieces → 1, armadillo 2 → 1, ChineseDragon-10kv 2 → 1.
 // Candidates at the top of the heap that need a simulation are evaluated in rounds of up to
 // `batch` at once, on `threads` threads. Which candidates form a round, and every abort threshold,
 // depend only on the heap, never on the threads, so the result is the same for any thread count.
@@ -50,8 +58,14 @@ struct CutOptimizerOptions {
   ShellSimOptions sim;
   int max_removals = -1;  //!< -1: until no removal stays under max_stretch
   //! Candidate simulations per round (≥ 1). Results depend on it (a round may re-evaluate more
-  //! stale candidates than strictly needed), never on `threads`; best ≥ threads.
-  int batch = 4;
+  //! stale candidates than strictly needed), never on `threads`; best ≥ threads. Measured with 2
+  //! threads on hand: batch 4 took 17.6 M vertex-steps of simulation, batch 2 12.2 M (40 → 24 s).
+  int batch = 2;
+  //! When the greedy loop ends with more than one piece, the kept polylines longer than this are
+  //! split into segments (split_polylines) and the loop goes on, so that part of a border can go
+  //! and the rest stay as a slit; up to refine_rounds times, halving the length each time. 0: never.
+  double segment_length_mm = 0.0;
+  int refine_rounds = 2;
   //! Called on the calling thread: fraction in [0, 1] (approximate: removals are bounded by the
   //! polyline count, seldom reached), and what is happening.
   std::function<void(double fraction, const std::string& what)> on_progress;
@@ -59,7 +73,8 @@ struct CutOptimizerOptions {
 
 struct CutOptimizerResult {
   PatchLayout patches;  //!< the initial layout after the subdivisions (see `subdivided`)
-  CutLayout cuts;       //!< border_polylines of `patches`: the polylines `kept` refers to
+  //! border_polylines of `patches`, split by the refinements: the polylines `kept` refers to
+  CutLayout cuts;
   std::vector<char> kept;  //!< per polyline of `cuts`: 1 = still cut (a seam or a slit)
   PatchLayout pieces;      //!< final mold pieces, pieces_from_cuts(topology, cuts, kept)
   double max_stretch = 1.0;  //!< of the final layout: max over its pieces' simulations
@@ -73,6 +88,7 @@ struct CutOptimizerResult {
   double simulation_vertex_steps = 0.0;  //!< Σ steps × piece vertices (cost measure)
   double simulation_seconds = 0.0;       //!< Σ wall time of the simulations (over threads)
   int removals = 0;             //!< polylines removed
+  int refinements = 0;          //!< rounds that split the kept polylines (segment_length_mm)
   //! Why the kept polylines stayed (greedy loop only): removing it leaves a piece with no border
   //! (closed), one no simulation could take off (stuck), or one above max_stretch.
   int kept_closed = 0, kept_stuck = 0, kept_over_stretch = 0;

@@ -527,6 +527,61 @@ CutLayout border_polylines(const Mesh& mesh, const Topology& topology, const Pat
   return cuts;
 }
 
+CutLayout split_polylines(const Mesh& mesh, const CutLayout& cuts, const std::vector<char>& select,
+                          double max_length_mm, std::vector<int>& origin) {
+  if (select.size() != cuts.polylines.size())
+    throw InputError("split_polylines: " + std::to_string(select.size()) + " flags for " +
+                     std::to_string(cuts.polylines.size()) + " polylines");
+  if (!(max_length_mm > 0.0)) throw InputError("split_polylines: the segment length must be positive");
+  CutLayout out;
+  out.edge_polyline.assign(cuts.edge_polyline.size(), -1);
+  out.corners = cuts.corners;
+  origin.clear();
+  const auto add = [&](Polyline line, int from) {
+    const int id = static_cast<int>(out.polylines.size());
+    for (int e : line.edges) out.edge_polyline[e] = id;
+    out.polylines.push_back(std::move(line));
+    origin.push_back(from);
+  };
+  for (int i = 0; i < static_cast<int>(cuts.polylines.size()); ++i) {
+    const Polyline& line = cuts.polylines[i];
+    const int edges = static_cast<int>(line.edges.size());
+    int parts = static_cast<int>(std::ceil(line.length_mm / max_length_mm - 1e-9));
+    if (line.closed) parts = std::max(parts, 2);
+    parts = std::min(parts, edges);
+    if (!select[i] || parts < 2) {
+      add(line, i);
+      continue;
+    }
+    // Cut at the vertex nearest to each k·length/parts along the line, at least one edge apart.
+    std::vector<double> along(edges + 1, 0.0);
+    for (int k = 0; k < edges; ++k)
+      along[k + 1] = along[k] + (mesh.positions[line.vertices[k + 1]] - mesh.positions[line.vertices[k]]).norm();
+    std::vector<int> cut_at{0};
+    for (int k = 1; k < parts; ++k) {
+      const double target = along[edges] * k / parts;
+      int best = cut_at.back() + 1;
+      for (int v = best; v <= edges - (parts - k); ++v)
+        if (std::abs(along[v] - target) < std::abs(along[best] - target)) best = v;
+      cut_at.push_back(best);
+    }
+    cut_at.push_back(edges);
+    for (int k = 0; k + 1 < static_cast<int>(cut_at.size()); ++k) {
+      Polyline seg;
+      seg.patches = line.patches;
+      seg.closed = false;
+      seg.vertices.assign(line.vertices.begin() + cut_at[k], line.vertices.begin() + cut_at[k + 1] + 1);
+      seg.edges.assign(line.edges.begin() + cut_at[k], line.edges.begin() + cut_at[k + 1]);
+      seg.length_mm = along[cut_at[k + 1]] - along[cut_at[k]];
+      if (k > 0) out.corners.push_back(seg.vertices.front());
+      add(std::move(seg), i);
+    }
+  }
+  std::sort(out.corners.begin(), out.corners.end());
+  out.corners.erase(std::unique(out.corners.begin(), out.corners.end()), out.corners.end());
+  return out;
+}
+
 PatchLayout pieces_from_cuts(const Topology& topology, const CutLayout& cuts, const std::vector<char>& kept) {
   if (kept.size() != cuts.polylines.size())
     throw InputError("pieces_from_cuts: " + std::to_string(kept.size()) + " kept flags for " +

@@ -161,6 +161,17 @@ struct CutLayout {
 //! exactly one polyline. Throws InputError if the layout does not match the mesh.
 CutLayout border_polylines(const Mesh& mesh, const Topology& topology, const PatchLayout& layout);
 
+//! `cuts` with every polyline i that has select[i] != 0 and is longer than max_length_mm cut at
+//! its vertices into ceil(length / max_length_mm) segments of about equal length (fewer if it
+//! has fewer edges; a closed loop into ≥ 2 open segments). The segments keep the polyline's
+//! patches and follow it in order; the other polylines are copied. The cut points join
+//! `corners`. origin[j] is the polyline of `cuts` that segment j came from (non-decreasing).
+//! Lets the greedy removal take away part of a long border and keep the rest as a slit (thesis
+//! Fig. 4.12–4.13: "cuts may end inside a patch"). `mesh` gives the lengths. Throws InputError
+//! for a select of the wrong size or max_length_mm ≤ 0.
+CutLayout split_polylines(const Mesh& mesh, const CutLayout& cuts, const std::vector<char>& select,
+                          double max_length_mm, std::vector<int>& origin);
+
 //! The mold pieces when only the polylines with kept[i] != 0 cut the surface: connected
 //! components of faces across manifold edges that are not on a kept polyline, numbered in the
 //! order of their smallest face. A kept polyline with the same piece on both sides is a slit.

@@ -1,6 +1,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/detect_features.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
+#include <CGAL/Polygon_mesh_processing/shape_predicates.h>
 #include <CGAL/Surface_mesh.h>
 
 #include <cmath>
@@ -43,6 +45,38 @@ void drop_short_features(const SurfaceMesh& sm, SurfaceMesh::Property_map<Surfac
     if (constrained[e] && length[find(static_cast<int>(sm.vertex(e, 0).idx()))] < min_length) constrained[e] = false;
 }
 
+// Caps (an angle over 160°) and needles (longest edge over 4 × the shortest): on them the
+// deformation gradient is ill-conditioned and a tiny vertex motion reads as a huge stretch.
+constexpr double kCapAngleDeg = 160.0;
+constexpr double kNeedleRatio = 4.0;
+double cap_cosine() { return std::cos(kCapAngleDeg * 3.14159265358979323846 / 180.0); }
+
+bool is_badly_shaped(SurfaceMesh::Face_index f, const SurfaceMesh& sm) {
+  return PMP::is_cap_triangle_face(f, sm, cap_cosine()) != SurfaceMesh::null_halfedge() ||
+         PMP::is_needle_triangle_face(f, sm, kNeedleRatio) != SurfaceMesh::null_halfedge();
+}
+
+// The remeshing leaves caps and needles along the sharp polylines it keeps where the surface
+// turns too fast for the target edge (ChineseDragon-10kv at D/30: 9 faces with an angle under
+// 10°, all on its 30 kept sharp edges; the worst initial patch reached stretch 3.2 on one of them
+// and no layout came off under 1.5). Their edges are released and the faces removed by edge flips
+// and collapses (CGAL's remove_almost_degenerate_faces, experimental in CGAL 5.5): the feature is
+// given up only where it cannot be honoured at this resolution. Returns the faces removed.
+int remove_badly_shaped(SurfaceMesh& sm, SurfaceMesh::Property_map<SurfaceMesh::Edge_index, bool>& constrained,
+                        double target_edge_mm) {
+  int bad = 0;
+  for (auto f : sm.faces()) {
+    if (!is_badly_shaped(f, sm)) continue;
+    ++bad;
+    for (auto h : CGAL::halfedges_around_face(sm.halfedge(f), sm)) constrained[sm.edge(h)] = false;
+  }
+  if (bad == 0) return 0;
+  PMP::experimental::remove_almost_degenerate_faces(
+      faces(sm), sm, cap_cosine(), kNeedleRatio, target_edge_mm,
+      CGAL::parameters::edge_is_constrained_map(constrained));
+  return bad;
+}
+
 }  // namespace
 
 Mesh remesh_uniform(const Mesh& mesh, double target_edge_mm, int iterations, double feature_angle_deg) {
@@ -63,6 +97,7 @@ Mesh remesh_uniform(const Mesh& mesh, double target_edge_mm, int iterations, dou
                                .edge_is_constrained_map(constrained)
                                .protect_constraints(false)
                                .relax_constraints(false));
+  remove_badly_shaped(sm, constrained, target_edge_mm);
   sm.collect_garbage();
   Mesh out;
   out.positions.reserve(sm.number_of_vertices());

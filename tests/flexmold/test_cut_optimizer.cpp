@@ -118,9 +118,30 @@ void print_result(const char* name, const Case& c, const CutOptimizerResult& r, 
 void expect_consistent(const Case& c, const CutOptimizerResult& r, const CutOptimizerOptions& options) {
   const int polylines = static_cast<int>(r.cuts.polylines.size());
   ASSERT_EQ(static_cast<int>(r.kept.size()), polylines);
-  const CutLayout cuts = border_polylines(c.mesh, c.topology, r.patches);
-  ASSERT_EQ(static_cast<int>(cuts.polylines.size()), polylines);
-  EXPECT_EQ(cuts.edge_polyline, r.cuts.edge_polyline);
+  const CutLayout borders = border_polylines(c.mesh, c.topology, r.patches);
+  if (r.refinements == 0) {
+    ASSERT_EQ(static_cast<int>(borders.polylines.size()), polylines);
+    EXPECT_EQ(borders.edge_polyline, r.cuts.edge_polyline);
+  } else {
+    // Split polylines: the same border edges, each polyline a chain of them with one patch pair.
+    ASSERT_GT(polylines, static_cast<int>(borders.polylines.size()));
+    for (int e = 0; e < c.topology.num_edges(); ++e) {
+      ASSERT_EQ(r.cuts.edge_polyline[e] >= 0, borders.edge_polyline[e] >= 0) << "edge " << e;
+      if (borders.edge_polyline[e] >= 0) {
+        EXPECT_EQ(r.cuts.polylines[r.cuts.edge_polyline[e]].patches,
+                  borders.polylines[borders.edge_polyline[e]].patches);
+      }
+    }
+    for (const Polyline& line : r.cuts.polylines) {
+      ASSERT_EQ(line.vertices.size(), line.edges.size() + 1);
+      for (std::size_t j = 0; j < line.edges.size(); ++j) {
+        const auto& ends = c.topology.edges[line.edges[j]];
+        EXPECT_TRUE((ends[0] == line.vertices[j] && ends[1] == line.vertices[j + 1]) ||
+                    (ends[1] == line.vertices[j] && ends[0] == line.vertices[j + 1]));
+      }
+    }
+  }
+  const CutLayout& cuts = r.cuts;
   EXPECT_EQ(polylines - static_cast<int>(std::count(r.kept.begin(), r.kept.end(), 1)), r.removals);
   const PatchLayout pieces = pieces_from_cuts(c.topology, cuts, r.kept);
   EXPECT_EQ(pieces.face_patch, r.pieces.face_patch);
@@ -219,6 +240,29 @@ TEST(CutOptimizer, CubeKeepsItsCutsOnTheEdges) {
   EXPECT_GT(on_edges, 0.0);
   EXPECT_EQ(across, 0.0);
   EXPECT_LE(r.pieces.patches, 2);
+  expect_consistent(c, r, options);
+}
+
+TEST(CutOptimizer, SplitCutsLetTheCubeComeOffInFewerPieces) {
+  // The greedy loop alone leaves the cube in pieces whose merge would stretch too much; with its
+  // kept cuts split into segments (CutOptimizerOptions::segment_length_mm) part of a border can
+  // go and the rest stay as a slit. Fig. 4.21: the cube comes off in one piece, slit at its edges.
+  const Case c = cube_case();
+  CutOptimizerOptions options = default_options();
+  const CutOptimizerResult plain = optimize(c, options);
+  options.segment_length_mm = 20.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CutOptimizerResult r = optimize(c, options);
+  print_result("cube, split cuts", c, r, seconds_since(t0));
+  std::printf("cube without splitting: %d pieces, cut %.1f mm\n", plain.pieces.patches, plain.history.back()[1]);
+  EXPECT_EQ(plain.refinements, 0);
+  EXPECT_EQ(r.refinements > 0, plain.pieces.patches > 1);
+  EXPECT_LE(r.pieces.patches, plain.pieces.patches);
+  EXPECT_EQ(r.pieces.patches, 1);
+  double across = 0.0;
+  for (std::size_t i = 0; i < r.kept.size(); ++i)
+    if (r.kept[i] && !on_cube_edge(c.mesh, r.cuts.polylines[i])) across += r.cuts.polylines[i].length_mm;
+  EXPECT_EQ(across, 0.0);
   expect_consistent(c, r, options);
 }
 

@@ -418,6 +418,80 @@ TEST(Cuts, CylinderCapsGiveTwoClosedLoops) {
   EXPECT_EQ(pieces_from_cuts(topology, cuts, {1, 0}).patches, 2);
 }
 
+TEST(Cuts, SplitPolylinesCutsTheSelectedOnesIntoEqualSegments) {
+  // Cube of side 2 with 6 edges per side: each edge polyline has 6 edges of 1/3.
+  const double size = 2.0;
+  const Mesh cube = shapes::cube(size, 6);
+  const Topology topology = build_topology(cube);
+  const PatchLayout sides = cube_sides(cube);
+  const CutLayout cuts = border_polylines(cube, topology, sides);
+  ASSERT_EQ(cuts.polylines.size(), 12u);
+  std::vector<char> select(12, 0);
+  select[3] = select[7] = 1;
+  std::vector<int> origin;
+  // 0.7: ceil(2 / 0.7) = 3 parts of 2 edges (length 2/3) each.
+  const CutLayout split = split_polylines(cube, cuts, select, 0.7, origin);
+  expect_valid_cuts(cube, topology, sides, split);
+  ASSERT_EQ(split.polylines.size(), 12u + 2 * 2);
+  ASSERT_EQ(origin.size(), split.polylines.size());
+  EXPECT_TRUE(std::is_sorted(origin.begin(), origin.end()));
+  EXPECT_EQ(split.corners.size(), 8u + 2 * 2);
+  for (size_t j = 0; j < split.polylines.size(); ++j) {
+    const Polyline& seg = split.polylines[j];
+    EXPECT_EQ(seg.patches, cuts.polylines[origin[j]].patches);
+    EXPECT_NEAR(seg.length_mm, select[origin[j]] ? size / 3 : size, 1e-12);
+  }
+  // The segments of a polyline chain in its order and cover it.
+  std::vector<int> chain;
+  for (size_t j = 0; j < split.polylines.size(); ++j)
+    if (origin[j] == 3) {
+      if (chain.empty()) {
+        chain.push_back(split.polylines[j].vertices.front());
+      } else {
+        EXPECT_EQ(chain.back(), split.polylines[j].vertices.front());
+      }
+      chain.insert(chain.end(), split.polylines[j].vertices.begin() + 1, split.polylines[j].vertices.end());
+    }
+  EXPECT_EQ(chain, cuts.polylines[3].vertices);
+  // The pieces depend on the kept edges only: keeping every segment changes nothing.
+  std::vector<char> kept(split.polylines.size(), 1);
+  EXPECT_TRUE(same_partition(pieces_from_cuts(topology, split, kept), sides));
+  EXPECT_NEAR(cut_length(split, kept), 12 * size, 1e-12);
+  // Longer than every polyline, or more parts than edges: at most one part per edge.
+  EXPECT_EQ(split_polylines(cube, cuts, select, 5.0, origin).polylines.size(), 12u);
+  EXPECT_EQ(split_polylines(cube, cuts, select, 0.01, origin).polylines.size(), 12u + 2 * 5);
+  EXPECT_THROW(split_polylines(cube, cuts, select, 0.0, origin), InputError);
+  select.pop_back();
+  EXPECT_THROW(split_polylines(cube, cuts, select, 1.0, origin), InputError);
+}
+
+TEST(Cuts, SplitPolylinesOpensAClosedLoop) {
+  const int around = 16;
+  const Mesh cylinder = shapes::cylinder(1.5, 2.0, around, 4);
+  const Topology topology = build_topology(cylinder);
+  PatchLayout layout{std::vector<int>(cylinder.num_faces()), 3};
+  for (int f = 0; f < cylinder.num_faces(); ++f) {
+    const double nz = face_normal(cylinder, f).z();
+    layout.face_patch[f] = nz > 0.5 ? 0 : nz < -0.5 ? 1 : 2;
+  }
+  const CutLayout cuts = border_polylines(cylinder, topology, layout);
+  ASSERT_EQ(cuts.polylines.size(), 2u);
+  std::vector<int> origin;
+  // Shorter than the limit, a loop still becomes two open segments of 8 edges.
+  const CutLayout split = split_polylines(cylinder, cuts, {1, 0}, 100.0, origin);
+  expect_valid_cuts(cylinder, topology, layout, split);
+  ASSERT_EQ(split.polylines.size(), 3u);
+  EXPECT_EQ(origin, (std::vector<int>{0, 0, 1}));
+  for (int j : {0, 1}) {
+    EXPECT_FALSE(split.polylines[j].closed);
+    EXPECT_EQ(split.polylines[j].edges.size(), 8u);
+  }
+  EXPECT_TRUE(split.polylines[2].closed);
+  EXPECT_EQ(pieces_from_cuts(topology, split, {1, 1, 1}).patches, 3);
+  // Removing one half of the rim joins the cap to the wall; the other half stays as a slit.
+  EXPECT_EQ(pieces_from_cuts(topology, split, {0, 1, 1}).patches, 2);
+}
+
 TEST(Hand, BothDecompositionsCoverTheModelWithConnectedPatches) {
   const Mesh hand = testing::load_model_scaled("hand", 200.0);
   const Topology topology = build_topology(hand);

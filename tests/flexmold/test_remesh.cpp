@@ -1,13 +1,16 @@
 // The simulation mesh (flexmold/remesh.h): CGAL isotropic remeshing that keeps real sharp
 // features (a cube's edges) and drops sharp polylines too short to matter at the target size,
-// which otherwise leave slivers (measured on armadillo: 120 faces under 10°).
+// which otherwise leave slivers (measured on armadillo: 120 faces under 10°), and removes the
+// caps and needles left where a kept feature turns too fast for the target edge (the dragon).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "core/mesh.h"
+#include "core/repair.h"
 #include "core/shapes.h"
 #include "flexmold/remesh.h"
 #include "testing.h"
@@ -58,6 +61,29 @@ TEST(Remesh, ArmadillosShortCreasesLeaveNoSlivers) {
   }
   EXPECT_EQ(slivers, 0);
   EXPECT_GT(worst, 5.0);
+}
+
+TEST(Remesh, DragonsThinPartsLeaveNoCapsOrNeedles) {
+  // ChineseDragon-10kv (repaired, at 100 mm and D/30): the remeshing left 9 faces under 10° (caps
+  // up to 177°), all on its 30 kept sharp edges where the surface turns faster than the target
+  // edge. Its worst initial patch came off only at stretch 3.2, so the whole mold ended in exit 3.
+  const Mesh dragon = repair_mesh(testing::load_model_scaled("ChineseDragon-10kv", 100.0)).mesh;
+  const double diagonal = bounding_box(dragon).diagonal();
+  const Mesh out = remesh_uniform(dragon, diagonal / 30.0);
+  int slivers = 0;
+  double worst = 180;
+  for (const Tri& f : out.faces) {
+    const double angle = face_min_angle_deg(out, f);
+    slivers += angle < 10.0;
+    worst = std::min(worst, angle);
+  }
+  EXPECT_EQ(slivers, 0);
+  EXPECT_GT(worst, 5.0);
+  // The flips and collapses do not pull the mesh off the surface: at D/30 (≈ 5 mm edges) the
+  // remeshing already departs from the thin tips by up to 2.6 mm without them (2.4 with them).
+  const double off = one_sided_hausdorff(out, dragon, 20000);
+  std::printf("dragon D/30: %d faces, min angle %.1f°, %.3f mm from the surface\n", out.num_faces(), worst, off);
+  EXPECT_LT(off, 0.6 * diagonal / 30.0);
 }
 
 }  // namespace
