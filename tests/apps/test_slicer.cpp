@@ -116,7 +116,8 @@ TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfBunny00) {
 
 // Thesis Fig. 4.21 at the defaults: simple shapes come off as one piece with a cut much shorter
 // than the initial layout's (measured 15 %, 24 %, 37 %), the genus-2 "eight" too.
-void expect_one_piece(const std::string& model, const std::string& path = "") {
+// `cut_fraction`: the final cut is at most this fraction of the initial layout's.
+void expect_one_piece(const std::string& model, const std::string& path = "", double cut_fraction = 0.5) {
   const std::string d = testing::temp_dir();
   const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " +
                                (path.empty() ? testing::model_path(model) : path) + " -o " + d + "/mold";
@@ -127,7 +128,8 @@ void expect_one_piece(const std::string& model, const std::string& path = "") {
   EXPECT_LE(stats["max_stretch"].get<double>(), 1.5) << model;
   EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05) << model;
   const auto& history = report["cut_history"];
-  EXPECT_LT(history.back()["cut_length_mm"].get<double>(), 0.5 * history.front()["cut_length_mm"].get<double>())
+  EXPECT_LT(history.back()["cut_length_mm"].get<double>(),
+            cut_fraction * history.front()["cut_length_mm"].get<double>())
       << model;
 }
 
@@ -143,8 +145,17 @@ TEST(FlexmoldShapes, ProceduralTorusComesOffInOnePiece) {
   expect_one_piece("torus", path);
 }
 
-// Not yet: the torus-like knot1 ends in 4 pieces at the defaults (every remaining removal goes
-// above --max-stretch 1.5 in simulation; 3 pieces at 2.0). Kept as the target (issue 5).
+// Thesis Table 4.1: armadillo and the dragon came off in one piece. Measured at the defaults
+// (2026-12-17): armadillo 1 piece, 813 mm, 4 vents, ≈ 70 s; ChineseDragon-10kv 1 piece, 637 mm,
+// 5 vents, ≈ 3 min. Both needed the refinement (split cuts; 2 and 3 pieces without), the dragon
+// also the remesh's cap and needle removal (exit 3 without). Their coarse initial layouts are
+// already short: armadillo ends at 54 % of its initial cut (1507 → 813 mm).
+TEST(FlexmoldShapes, ThesisArmadilloAndDragonComeOffInOnePiece) {
+  for (const char* model : {"armadillo", "ChineseDragon-10kv"}) expect_one_piece(model, "", 0.7);
+}
+
+// Not yet: the torus-like knot1 ends in 3 pieces at the defaults, refinement included (every
+// remaining removal goes above --max-stretch 1.5 in simulation). Kept as the target (issue 5).
 TEST(FlexmoldShapes, DISABLED_KnotComesOffInOnePiece) { expect_one_piece("knot1"); }
 
 // bunny00 at the defaults (about 20 s): every insertion slides free, no piece falls apart on the
