@@ -164,6 +164,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   std::string method_used;
   CutLayout cuts;
   Json attempts = Json::array();
+  int all_simulations = 0;  // over every attempt; stats.simulations counts the one kept
   {
     auto stage = report.stage("cuts", &progress);
     CutOptimizerOptions o;
@@ -187,16 +188,18 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
       int before_merge = 0;
       PatchLayout layout = initial_layout(method, &before_merge);
       CutOptimizerResult result = optimize_cuts(cast, sim, topology, layout, o);
+      all_simulations += result.simulations;
       if (!result.initial_feasible) {
         least_worst = std::min(least_worst, result.initial_worst_stretch);
         attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
-                            {"initial_feasible", false}, {"initial_worst_stretch", result.initial_worst_stretch}});
+                            {"initial_feasible", false}, {"initial_worst_stretch", result.initial_worst_stretch},
+                            {"simulations", result.simulations}});
         continue;
       }
       const double length = kept_length(result);
       attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
                           {"initial_feasible", true}, {"final_pieces", result.pieces.patches}, {"refinements", result.refinements}, {"cut_length_mm", length},
-                          {"max_stretch", result.max_stretch}});
+                          {"max_stretch", result.max_stretch}, {"simulations", result.simulations}});
       if (!found || result.pieces.patches < best.pieces.patches ||
           (result.pieces.patches == best.pieces.patches && length < best_length)) {
         best = std::move(result);
@@ -211,11 +214,12 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     if (found && best.pieces.patches > 1 && o.segment_length_mm == 0.0) {
       o.segment_length_mm = segment_mm;
       CutOptimizerResult result = optimize_cuts(cast, sim, topology, initial, o);
+      all_simulations += result.simulations;
       const double length = kept_length(result);
       attempts.push_back({{"patches", method_used}, {"initial_patches", initial_patches},
                           {"merged_patches", initial.patches}, {"initial_feasible", true},
                           {"final_pieces", result.pieces.patches}, {"refinements", result.refinements},
-                          {"cut_length_mm", length}, {"max_stretch", result.max_stretch}});
+                          {"cut_length_mm", length}, {"max_stretch", result.max_stretch}, {"simulations", result.simulations}});
       if (result.pieces.patches < best.pieces.patches ||
           (result.pieces.patches == best.pieces.patches && length < best_length)) {
         best = std::move(result);
@@ -318,6 +322,7 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
   stats["simulation_seconds"] = best.simulation_seconds;
   stats["removals"] = best.removals;
   stats["refinements"] = best.refinements;
+  stats["simulations_all_attempts"] = all_simulations;
   stats["kept_cuts"] = {{"closed_piece", best.kept_closed}, {"stuck", best.kept_stuck},
                         {"over_max_stretch", best.kept_over_stretch}};
   stats["cast_volume_ml"] = mold.stats.cast_volume_ml;

@@ -500,6 +500,8 @@ CutOptimizerResult Optimizer::run(const PatchLayout& initial) {
     for (int i = 0; i < static_cast<int>(entries_.size()); ++i) heap_.insert({-kInf, i});
     greedy();
     double length = opt_.segment_length_mm;
+    // Every round runs while pieces remain, even after one that joined none: on the 12-patch test
+    // cube the 20 mm segments join nothing and the 10 mm ones give one piece.
     for (int round = 0; round < opt_.refine_rounds && length > 0.0 && piece_count() > 1; ++round, length /= 2) {
       if (!refine(length)) continue;
       progress(0.05, "more than one piece: cuts split into segments of " +

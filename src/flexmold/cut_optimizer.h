@@ -63,7 +63,8 @@ struct CutOptimizerOptions {
   int batch = 2;
   //! When the greedy loop ends with more than one piece, the kept polylines longer than this are
   //! split into segments (split_polylines) and the loop goes on, so that part of a border can go
-  //! and the rest stay as a slit; up to refine_rounds times, halving the length each time. 0: never.
+  //! and the rest stay as a slit; up to refine_rounds times, halving the length each time, until
+  //! one piece is left. 0: never.
   double segment_length_mm = 0.0;
   int refine_rounds = 2;
   //! Called on the calling thread: fraction in [0, 1] (approximate: removals are bounded by the

@@ -722,6 +722,12 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
   EXPECT_LE(stats["max_stretch"].get<double>(), max_stretch);
   EXPECT_GE(stats["air_vents"].get<int>(), 1);  // the pour hole at least
   EXPECT_GE(stats["simulations"].get<int>(), stats["initial_patches"].get<int>());
+  // The attempts' own counts add up to the total; the kept attempt is one of them.
+  ASSERT_TRUE(stats.contains("simulations_all_attempts") && stats.contains("refinements")) << stats;
+  int attempt_sims = 0;
+  for (const auto& a : report["results"]["patch_attempts"]) attempt_sims += a["simulations"].get<int>();
+  EXPECT_EQ(attempt_sims, stats["simulations_all_attempts"].get<int>());
+  EXPECT_GE(attempt_sims, stats["simulations"].get<int>());
   EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);  // the bound
   // A closed sphere cannot be peeled off without a cut.
   const double cut_mm = stats["cut_length_mm"].get<double>();
