@@ -176,34 +176,42 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     const double segment_mm = diagonal / 10.0;
     o.segment_length_mm = methods.size() == 1 ? segment_mm : 0.0;
     o.on_progress = [&progress](double f, const std::string& what) { progress.update(f, what.c_str()); };
-    const auto kept_length = [](const CutOptimizerResult& r) {
-      double l = 0.0;
-      for (size_t k = 0; k < r.cuts.polylines.size(); ++k)
-        if (r.kept[k]) l += r.cuts.polylines[k].length_mm;
-      return l;
+    // One row of patch_attempts per optimizer run; its simulations join the total.
+    const auto record = [&](const std::string& method, int before_merge, int merged, const CutOptimizerResult& r) {
+      all_simulations += r.simulations;
+      Json row = {{"patches", method},
+                  {"initial_patches", before_merge},
+                  {"merged_patches", merged},
+                  {"initial_feasible", r.initial_feasible},
+                  {"simulations", r.simulations}};
+      if (r.initial_feasible) {
+        row["final_pieces"] = r.pieces.patches;
+        row["refinements"] = r.refinements;
+        row["cut_length_mm"] = cut_length(r.cuts, r.kept);
+        row["max_stretch"] = r.max_stretch;
+      } else {
+        row["initial_worst_stretch"] = r.initial_worst_stretch;
+      }
+      attempts.push_back(std::move(row));
     };
     bool found = false;
-    double least_worst = std::numeric_limits<double>::infinity(), best_length = 0.0;
+    double least_worst = std::numeric_limits<double>::infinity();
+    // Fewer pieces, then a shorter cut.
+    const auto better = [&](const CutOptimizerResult& r) {
+      return !found || r.pieces.patches < best.pieces.patches ||
+             (r.pieces.patches == best.pieces.patches && cut_length(r.cuts, r.kept) < cut_length(best.cuts, best.kept));
+    };
     for (const std::string& method : methods) {
       int before_merge = 0;
       PatchLayout layout = initial_layout(method, &before_merge);
       CutOptimizerResult result = optimize_cuts(cast, sim, topology, layout, o);
-      all_simulations += result.simulations;
+      record(method, before_merge, layout.patches, result);
       if (!result.initial_feasible) {
         least_worst = std::min(least_worst, result.initial_worst_stretch);
-        attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
-                            {"initial_feasible", false}, {"initial_worst_stretch", result.initial_worst_stretch},
-                            {"simulations", result.simulations}});
         continue;
       }
-      const double length = kept_length(result);
-      attempts.push_back({{"patches", method}, {"initial_patches", before_merge}, {"merged_patches", layout.patches},
-                          {"initial_feasible", true}, {"final_pieces", result.pieces.patches}, {"refinements", result.refinements}, {"cut_length_mm", length},
-                          {"max_stretch", result.max_stretch}, {"simulations", result.simulations}});
-      if (!found || result.pieces.patches < best.pieces.patches ||
-          (result.pieces.patches == best.pieces.patches && length < best_length)) {
+      if (better(result)) {
         best = std::move(result);
-        best_length = length;
         initial = std::move(layout);
         initial_patches = before_merge;
         method_used = method;
@@ -214,17 +222,8 @@ int run_flexmold(const FlexmoldArgs& args, const GlobalOptions& global) {
     if (found && best.pieces.patches > 1 && o.segment_length_mm == 0.0) {
       o.segment_length_mm = segment_mm;
       CutOptimizerResult result = optimize_cuts(cast, sim, topology, initial, o);
-      all_simulations += result.simulations;
-      const double length = kept_length(result);
-      attempts.push_back({{"patches", method_used}, {"initial_patches", initial_patches},
-                          {"merged_patches", initial.patches}, {"initial_feasible", true},
-                          {"final_pieces", result.pieces.patches}, {"refinements", result.refinements},
-                          {"cut_length_mm", length}, {"max_stretch", result.max_stretch}, {"simulations", result.simulations}});
-      if (result.pieces.patches < best.pieces.patches ||
-          (result.pieces.patches == best.pieces.patches && length < best_length)) {
-        best = std::move(result);
-        best_length = length;
-      }
+      record(method_used, initial_patches, initial.patches, result);
+      if (better(result)) best = std::move(result);
     }
     if (!found)
       throw InfeasibleError(args.mesh + ": even the initial patches cannot be peeled off under --max-stretch " +

@@ -61,20 +61,18 @@ bool is_badly_shaped(SurfaceMesh::Face_index f, const SurfaceMesh& sm) {
 // 10°, all on its 30 kept sharp edges; the worst initial patch reached stretch 3.2 on one of them
 // and no layout came off under 1.5). Their edges are released and the faces removed by edge flips
 // and collapses (CGAL's remove_almost_degenerate_faces, experimental in CGAL 5.5): the feature is
-// given up only where it cannot be honoured at this resolution. Returns the faces removed.
-int remove_badly_shaped(SurfaceMesh& sm, SurfaceMesh::Property_map<SurfaceMesh::Edge_index, bool>& constrained,
+// given up only where it cannot be honoured at this resolution.
+void remove_badly_shaped(SurfaceMesh& sm, SurfaceMesh::Property_map<SurfaceMesh::Edge_index, bool>& constrained,
                         double target_edge_mm) {
-  int bad = 0;
+  bool any = false;
   for (auto f : sm.faces()) {
     if (!is_badly_shaped(f, sm)) continue;
-    ++bad;
+    any = true;
     for (auto h : CGAL::halfedges_around_face(sm.halfedge(f), sm)) constrained[sm.edge(h)] = false;
   }
-  if (bad == 0) return 0;
-  PMP::experimental::remove_almost_degenerate_faces(
-      faces(sm), sm, cap_cosine(), kNeedleRatio, target_edge_mm,
-      CGAL::parameters::edge_is_constrained_map(constrained));
-  return bad;
+  if (!any) return;
+  PMP::experimental::remove_almost_degenerate_faces(faces(sm), sm, cap_cosine(), kNeedleRatio, target_edge_mm,
+                                                    CGAL::parameters::edge_is_constrained_map(constrained));
 }
 
 }  // namespace
