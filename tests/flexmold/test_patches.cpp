@@ -325,6 +325,16 @@ TEST(Connected, StrayComponentsAndUnassignedFacesAreAbsorbed) {
   EXPECT_EQ(make_patches_connected(sphere, topology, none).patches, 1);
 }
 
+// A capped cylinder's three patches from the face normals: top 0, bottom 1, wall 2.
+PatchLayout caps_and_wall(const Mesh& cylinder) {
+  PatchLayout layout{std::vector<int>(cylinder.num_faces()), 3};
+  for (int f = 0; f < cylinder.num_faces(); ++f) {
+    const double nz = face_normal(cylinder, f).z();
+    layout.face_patch[f] = nz > 0.5 ? 0 : nz < -0.5 ? 1 : 2;
+  }
+  return layout;
+}
+
 TEST(Cuts, CubeSidesHaveTwelveEdgePolylinesAndEightCorners) {
   const double size = 2.0;
   const int n = 4;
@@ -398,11 +408,7 @@ TEST(Cuts, CylinderCapsGiveTwoClosedLoops) {
   const double radius = 1.5;
   const Mesh cylinder = shapes::cylinder(radius, 2.0, around, 4);
   const Topology topology = build_topology(cylinder);
-  PatchLayout layout{std::vector<int>(cylinder.num_faces()), 3};
-  for (int f = 0; f < cylinder.num_faces(); ++f) {
-    const double nz = face_normal(cylinder, f).z();
-    layout.face_patch[f] = nz > 0.5 ? 0 : nz < -0.5 ? 1 : 2;
-  }
+  const PatchLayout layout = caps_and_wall(cylinder);
   const CutLayout cuts = border_polylines(cylinder, topology, layout);
   expect_valid_cuts(cylinder, topology, layout, cuts);
   ASSERT_EQ(cuts.polylines.size(), 2u);
@@ -469,11 +475,7 @@ TEST(Cuts, SplitPolylinesOpensAClosedLoop) {
   const int around = 16;
   const Mesh cylinder = shapes::cylinder(1.5, 2.0, around, 4);
   const Topology topology = build_topology(cylinder);
-  PatchLayout layout{std::vector<int>(cylinder.num_faces()), 3};
-  for (int f = 0; f < cylinder.num_faces(); ++f) {
-    const double nz = face_normal(cylinder, f).z();
-    layout.face_patch[f] = nz > 0.5 ? 0 : nz < -0.5 ? 1 : 2;
-  }
+  const PatchLayout layout = caps_and_wall(cylinder);
   const CutLayout cuts = border_polylines(cylinder, topology, layout);
   ASSERT_EQ(cuts.polylines.size(), 2u);
   std::vector<int> origin;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "core/mesh.h"
 #include "core/repair.h"
@@ -26,6 +27,18 @@ double face_min_angle_deg(const Mesh& m, const Tri& f) {
     worst = std::min(worst, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi);
   }
   return worst;
+}
+
+// Faces with an angle under 10°, and the smallest angle of the mesh (degrees).
+std::pair<int, double> angle_quality(const Mesh& m) {
+  int slivers = 0;
+  double worst = 180;
+  for (const Tri& f : m.faces) {
+    const double angle = face_min_angle_deg(m, f);
+    slivers += angle < 10.0;
+    worst = std::min(worst, angle);
+  }
+  return {slivers, worst};
 }
 
 TEST(Remesh, KeepsTheEdgesAndCornersOfACube) {
@@ -52,13 +65,7 @@ TEST(Remesh, ArmadillosShortCreasesLeaveNoSlivers) {
   // which the simulated stretch blew up (29–70) so that no initial patch came off.
   const Mesh armadillo = testing::load_model_scaled("armadillo", 100.0);
   const Mesh out = remesh_uniform(armadillo, bounding_box(armadillo).diagonal() / 30.0);
-  int slivers = 0;
-  double worst = 180;
-  for (const Tri& f : out.faces) {
-    const double angle = face_min_angle_deg(out, f);
-    slivers += angle < 10.0;
-    worst = std::min(worst, angle);
-  }
+  const auto [slivers, worst] = angle_quality(out);
   EXPECT_EQ(slivers, 0);
   EXPECT_GT(worst, 5.0);
 }
@@ -70,13 +77,7 @@ TEST(Remesh, DragonsThinPartsLeaveNoCapsOrNeedles) {
   const Mesh dragon = repair_mesh(testing::load_model_scaled("ChineseDragon-10kv", 100.0)).mesh;
   const double diagonal = bounding_box(dragon).diagonal();
   const Mesh out = remesh_uniform(dragon, diagonal / 30.0);
-  int slivers = 0;
-  double worst = 180;
-  for (const Tri& f : out.faces) {
-    const double angle = face_min_angle_deg(out, f);
-    slivers += angle < 10.0;
-    worst = std::min(worst, angle);
-  }
+  const auto [slivers, worst] = angle_quality(out);
   EXPECT_EQ(slivers, 0);
   EXPECT_GT(worst, 5.0);
   // The flips and collapses do not pull the mesh off the surface: at D/30 (≈ 5 mm edges) the
