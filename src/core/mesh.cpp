@@ -1,6 +1,7 @@
 #include "core/mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -95,6 +96,30 @@ std::vector<int> remove_unreferenced_vertices(Mesh& mesh) {
   for (Tri& t : mesh.faces)
     for (int& v : t) v = remap[v];
   return remap;
+}
+
+void canonicalize(Mesh& mesh) {
+  const int n = mesh.num_vertices();
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](int v) {
+    const Vec3& p = mesh.positions[v];
+    return std::array<double, 3>{p.x(), p.y(), p.z()};
+  };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  std::vector<int> remap(n);
+  std::vector<Vec3> positions(n);
+  for (int i = 0; i < n; ++i) {
+    remap[order[i]] = i;
+    positions[i] = mesh.positions[order[i]];
+  }
+  mesh.positions = std::move(positions);
+  for (Tri& t : mesh.faces) {
+    for (int& v : t) v = remap[v];
+    const int k = static_cast<int>(std::min_element(t.begin(), t.end()) - t.begin());
+    std::rotate(t.begin(), t.begin() + k, t.end());
+  }
+  std::sort(mesh.faces.begin(), mesh.faces.end());
 }
 
 int Topology::neighbor(int f, int k) const {

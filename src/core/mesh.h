@@ -49,6 +49,12 @@ void append(Mesh& mesh, const Mesh& other);
 //! Removes vertices no face references; returns old->new index map (-1 for removed).
 std::vector<int> remove_unreferenced_vertices(Mesh& mesh);
 
+//! Puts the mesh in a canonical order: vertices sorted by position (x, then y, then z), each face
+//! rotated to start at its smallest vertex (orientation kept), faces sorted. Two meshes with the
+//! same positions and faces listed in any order become identical, so outputs of algorithms whose
+//! element order depends on memory layout (CGAL's corefinement) can be byte-identical.
+void canonicalize(Mesh& mesh);
+
 //! Edge-based adjacency. Edges are undirected, stored with v[0] < v[1].
 //! face_edges[f][k] is the edge between faces[f][k] and faces[f][(k+1)%3].
 struct Topology {

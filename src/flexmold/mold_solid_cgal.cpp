@@ -1,9 +1,12 @@
-// The solid mold of thesis §4.3 and its vent channels (§4.3.1). CGAL parts: the Delaunay surface
-// mesher for the offset (outer) surface, convex hulls for the cut prism pieces, corefinement for
+// The solid mold of thesis §4.3 and its vent channels (§4.3.1). CGAL parts: Mesh_3's facet
+// refinement for the offset (outer) surface, convex hulls for the cut prism pieces, corefinement for
 // the booleans, self-intersection tests for the checks.
-#include <CGAL/Complex_2_in_triangulation_3.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Labeled_mesh_domain_3.h>
+#include <CGAL/Mesh_complex_3_in_triangulation_3.h>
+#include <CGAL/Mesh_criteria_3.h>
+#include <CGAL/Mesh_triangulation_3.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/corefinement.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -13,10 +16,8 @@
 #include <CGAL/Polygon_mesh_processing/repair_degeneracies.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Surface_mesh_default_criteria_3.h>
-#include <CGAL/Surface_mesh_default_triangulation_3.h>
 #include <CGAL/convex_hull_3.h>
-#include <CGAL/make_surface_mesh.h>
+#include <CGAL/refine_mesh_3.h>
 
 #include <algorithm>
 #include <array>
@@ -30,6 +31,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 
 #include "core/error.h"
@@ -77,6 +79,19 @@ SM to_surface_mesh(const Mesh& mesh) {
   return sm;
 }
 
+// A coordinate as a double converted from its exact value. A lazy exact number's own to_double
+// comes from its interval, which is tighter if the exact value happened to be computed before (by
+// a predicate, say), so the same point could round differently from run to run (measured: 5
+// vertices of a torus mold moved by 7e-15 mm).
+template <class FT>
+double exact_to_double(const FT& x) {
+  if constexpr (std::is_same_v<FT, BoolKernel::FT>) {
+    return CGAL::to_double(CGAL::exact(x));
+  } else {
+    return CGAL::to_double(x);
+  }
+}
+
 template <class SM>
 Mesh to_mesh(const SM& sm) {
   Mesh mesh;
@@ -84,8 +99,7 @@ Mesh to_mesh(const SM& sm) {
   for (auto v : sm.vertices()) {
     const auto& p = sm.point(v);
     id[v.idx()] = mesh.num_vertices();
-    mesh.positions.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()),
-                                CGAL::to_double(p.z()));
+    mesh.positions.emplace_back(exact_to_double(p.x()), exact_to_double(p.y()), exact_to_double(p.z()));
   }
   for (auto f : sm.faces()) {
     Tri t{};
@@ -226,12 +240,11 @@ class ObjectField {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Outer surface: the level set dist = thickness of the "inflated" object (§4.3), by CGAL's
-// restricted-Delaunay surface mesher with the manifold tag (closed, manifold output).
-
-using Tr = CGAL::Surface_mesh_default_triangulation_3;
-using C2t3 = CGAL::Complex_2_in_triangulation_3<Tr>;
-using GT = Tr::Geom_traits;
+// Outer surface: the level set dist = thickness of the "inflated" object (§4.3), by CGAL Mesh_3's
+// restricted-Delaunay facet refinement alone (no cell criteria) with the manifold option (closed,
+// manifold output). Mesh_3 rather than the older Surface_mesher: the latter orders its bad
+// vertices and edges by address (std::set<Vertex_handle>), so the same input gave slightly
+// different surfaces from run to run (CGAL #6240); sequential Mesh_3 hashes time stamps instead.
 
 // The thickened object: its interior and everything within `offset` of it. value() is
 // f = signed distance − offset (negative inside; continuous and 1-Lipschitz), exact near the
@@ -348,61 +361,94 @@ class ThickenedObject {
   mutable std::unordered_map<std::array<double, 3>, double, BitsHash> exact_;
 };
 
-// The surface handed to the mesher: the thickened object and a bounding sphere.
-struct OffsetSurface {
-  const ThickenedObject* object = nullptr;
-  Vec3 center = Vec3::Zero();
-  double radius = 0;
-  double tolerance = 0;  // intersection points are this close to the level set (mm)
-};
+// Where the segment [a, b] crosses the level set f = 0 of the thickened object, if its ends are
+// on opposite sides: Illinois (regula falsi) steps on the exact distance values, bisection where
+// only the sign is known; ~5 distance queries per dual edge instead of ~17 for sign-only
+// bisection (Labeled_mesh_domain_3's own). The result is within `tolerance` of the level set.
+std::optional<Vec3> level_set_crossing(const ThickenedObject& object, Vec3 a, Vec3 b,
+                                       double tolerance) {
+  auto fa = object.value(a), fb = object.value(b);
+  if ((fa.f < 0) == (fb.f < 0)) return std::nullopt;
+  int kept = 0;  // Illinois: which end stayed twice in a row (−1 a, +1 b)
+  for (int it = 0; it < 200; ++it) {
+    const double gap = (b - a).norm();
+    Vec3 x;
+    if (fa.exact && fb.exact && gap > tolerance) {
+      const double w = fa.f / (fa.f - fb.f);
+      x = a + std::clamp(w, 0.02, 0.98) * (b - a);
+    } else {
+      x = 0.5 * (a + b);
+    }
+    const auto fx = object.value(x);
+    if (gap <= tolerance || (fx.exact && std::abs(fx.f) <= tolerance)) return x;
+    if ((fx.f < 0) == (fa.f < 0)) {
+      a = x, fa = fx;
+      if (kept == 1 && fb.exact) fb.f *= 0.5;
+      kept = 1;
+    } else {
+      b = x, fb = fx;
+      if (kept == -1 && fa.exact) fa.f *= 0.5;
+      kept = -1;
+    }
+  }
+  return 0.5 * (a + b);
+}
 
-// A SurfaceMeshTraits_3 for CGAL's surface mesher, like its Implicit_surface_oracle_3 but with
-// Illinois (regula falsi) steps on the exact distance values instead of sign-only bisection:
-// ~5 distance queries per dual-edge intersection instead of ~17.
-class OffsetOracle {
+using LabeledDomain = CGAL::Labeled_mesh_domain_3<Epick>;
+
+// The thickened object as a Mesh_3 domain: inside (label 1) where f < 0, within a bounding
+// sphere. Labeled_mesh_domain_3 with its dual-edge intersection replaced by level_set_crossing
+// (Mesh_3 calls the domain through its static type, so this shadowing member is the one used).
+class OffsetDomain : public LabeledDomain {
  public:
-  using Geom_traits = GT;
-  using Point_3 = GT::Point_3;
-  using Segment_3 = GT::Segment_3;
-  using Ray_3 = GT::Ray_3;
-  using Line_3 = GT::Line_3;
-  using Intersection_point = Point_3;
-  using Surface_3 = OffsetSurface;
+  OffsetDomain(const ThickenedObject& object, const Vec3& center, double radius, double tolerance)
+      : LabeledDomain(LabeledDomain::create_implicit_mesh_domain(
+            [obj = &object](const Epick::Point_3& p) {
+              return obj->inside(Vec3(p.x(), p.y(), p.z())) ? -1.0 : 1.0;
+            },
+            Epick::Sphere_3(Epick::Point_3(center.x(), center.y(), center.z()), radius * radius),
+            CGAL::parameters::relative_error_bound = 1e-6)),
+        object_(&object), center_(center), radius_(radius), tolerance_(tolerance) {}
 
-  class Intersect_3 {
+  //! The index of every vertex on the surface (subdomains 0 outside, 1 inside).
+  Index surface_index() const { return index_from_surface_patch_index(Surface_patch_index(0, 1)); }
+
+  class Construct_intersection {
    public:
-    CGAL::Object operator()(const Surface_3& s, const Segment_3& seg) const {
-      return clip_and_solve(s, to_vec(seg.source()), to_vec(seg.target()), false);
+    explicit Construct_intersection(const OffsetDomain& d) : d_(&d) {}
+    Intersection operator()(const Epick::Segment_3& seg) const {
+      return clip_and_solve(to_vec(seg.source()), to_vec(seg.target()), false);
     }
-    CGAL::Object operator()(const Surface_3& s, const Ray_3& ray) const {
-      const Vec3 o = to_vec(ray.source()), d = to_vec(ray.point(1)) - o;
-      const double reach = (o - s.center).norm() + 2 * s.radius;  // past the sphere's far side
-      return clip_and_solve(s, o, o + reach / std::max(d.norm(), 1e-300) * d, true);
+    Intersection operator()(const Epick::Ray_3& ray) const {
+      const Vec3 o = to_vec(ray.source()), dv = to_vec(ray.point(1)) - o;
+      const double reach = (o - d_->center_).norm() + 2 * d_->radius_;  // past the far side
+      return clip_and_solve(o, o + reach / std::max(dv.norm(), 1e-300) * dv, true);
     }
-    CGAL::Object operator()(const Surface_3& s, const Line_3& line) const {
-      const Vec3 o = to_vec(line.point(0)), d = to_vec(line.point(1)) - o;
-      const Vec3 dir = d / std::max(d.norm(), 1e-300);
-      const double along = (s.center - o).dot(dir);
-      return clip_and_solve(s, o + (along - 2 * s.radius) * dir, o + (along + 2 * s.radius) * dir,
-                            true);
+    Intersection operator()(const Epick::Line_3& line) const {
+      const Vec3 o = to_vec(line.point(0)), dv = to_vec(line.point(1)) - o;
+      const Vec3 dir = dv / std::max(dv.norm(), 1e-300);
+      const double along = (d_->center_ - o).dot(dir), r = d_->radius_;
+      return clip_and_solve(o + (along - 2 * r) * dir, o + (along + 2 * r) * dir, true);
     }
 
    private:
-    static Vec3 to_vec(const Point_3& p) { return {p.x(), p.y(), p.z()}; }
+    static Vec3 to_vec(const Epick::Point_3& p) { return {p.x(), p.y(), p.z()}; }
 
     // Clips [a, b] to the bounding sphere (outside it f > 0), then brackets the root. Dual edges
     // of flat Delaunay cells end at huge circumcentres, so the line is parametrized from the end
     // nearer the centre, where the quadratic is well conditioned; with both ends beyond 1e6
     // radii the coordinates themselves are too coarse and the edge is skipped.
-    static CGAL::Object clip_and_solve(const Surface_3& s, Vec3 a, Vec3 b, bool clip_always) {
-      if ((a - s.center).squaredNorm() > (b - s.center).squaredNorm()) std::swap(a, b);
-      const Vec3 oc = a - s.center;
-      if (oc.norm() > 1e6 * s.radius) return {};
+    Intersection clip_and_solve(Vec3 a, Vec3 b, bool clip_always) const {
+      const Vec3& c = d_->center_;
+      const double radius = d_->radius_;
+      if ((a - c).squaredNorm() > (b - c).squaredNorm()) std::swap(a, b);
+      const Vec3 oc = a - c;
+      if (oc.norm() > 1e6 * radius) return {};
       const double len = (b - a).norm();
       if (!(len > 0)) return {};
       const Vec3 dir = (b - a) / len;
-      const double half_b = oc.dot(dir), c = oc.squaredNorm() - s.radius * s.radius;
-      const double disc = half_b * half_b - c;
+      const double half_b = oc.dot(dir), cc = oc.squaredNorm() - radius * radius;
+      const double disc = half_b * half_b - cc;
       if (disc <= 0) return {};
       const double root = std::sqrt(disc);
       const double s0 = std::max(0.0, -half_b - root), s1 = std::min(len, -half_b + root);
@@ -411,54 +457,26 @@ class OffsetOracle {
         b = a + s1 * dir;
         a = a + s0 * dir;
       }
-      return solve(s, a, b);
+      const std::optional<Vec3> x = level_set_crossing(*d_->object_, a, b, d_->tolerance_);
+      if (!x) return {};  // an empty Intersection has dimension 0
+      return Intersection(Epick::Point_3(x->x(), x->y(), x->z()), d_->surface_index(), 2);
     }
 
-    static CGAL::Object solve(const Surface_3& s, Vec3 a, Vec3 b) {
-      auto fa = s.object->value(a), fb = s.object->value(b);
-      if ((fa.f < 0) == (fb.f < 0)) return {};
-      int kept = 0;  // Illinois: which end stayed twice in a row (−1 a, +1 b)
-      for (int it = 0; it < 200; ++it) {
-        const double gap = (b - a).norm();
-        Vec3 x;
-        if (fa.exact && fb.exact && gap > s.tolerance) {
-          const double w = fa.f / (fa.f - fb.f);
-          x = a + std::clamp(w, 0.02, 0.98) * (b - a);
-        } else {
-          x = 0.5 * (a + b);
-        }
-        const auto fx = s.object->value(x);
-        if (gap <= s.tolerance || (fx.exact && std::abs(fx.f) <= s.tolerance))
-          return CGAL::make_object(Point_3(x.x(), x.y(), x.z()));
-        if ((fx.f < 0) == (fa.f < 0)) {
-          a = x, fa = fx;
-          if (kept == 1 && fb.exact) fb.f *= 0.5;
-          kept = 1;
-        } else {
-          b = x, fb = fx;
-          if (kept == -1 && fa.exact) fa.f *= 0.5;
-          kept = -1;
-        }
-      }
-      const Vec3 x = 0.5 * (a + b);
-      return CGAL::make_object(Point_3(x.x(), x.y(), x.z()));
-    }
+    const OffsetDomain* d_;
   };
-
-  class Construct_initial_points {  // seeds are inserted beforehand (seed_points)
-   public:
-    template <class OutputIterator>
-    OutputIterator operator()(const Surface_3&, OutputIterator out, int = 0) const {
-      return out;
-    }
-  };
-
-  Intersect_3 intersect_3_object() const { return {}; }
-  Construct_initial_points construct_initial_points_object() const { return {}; }
-  bool is_in_volume(const Surface_3& s, const Point_3& p) const {
-    return s.object->inside(Vec3(p.x(), p.y(), p.z()));
+  Construct_intersection construct_intersection_object() const {
+    return Construct_intersection(*this);
   }
+
+ private:
+  const ThickenedObject* object_;
+  Vec3 center_;
+  double radius_, tolerance_;
 };
+
+using MeshTr = CGAL::Mesh_triangulation_3<OffsetDomain, CGAL::Default, CGAL::Sequential_tag>::type;
+using C3t3 = CGAL::Mesh_complex_3_in_triangulation_3<MeshTr>;
+using MeshCriteria = CGAL::Mesh_criteria_3<MeshTr>;
 
 // Points on the offset surface to start the Delaunay refinement from (the mesher's own random
 // rays from one centre miss components and holes): per object component the six axis-extreme
@@ -509,16 +527,17 @@ std::vector<Vec3> seed_points(const Mesh& object, const ObjectField& field,
 
 // The facets of the restricted Delaunay triangulation as a closed mesh, every component oriented
 // to bound a volume (outer ones outward, nested ones inward).
-Mesh restricted_facets(const C2t3& c2t3) {
+Mesh restricted_facets(const C3t3& c3t3) {
   std::vector<Epick::Point_3> points;
   std::vector<std::array<std::size_t, 3>> triangles;
-  std::unordered_map<Tr::Vertex_handle, std::size_t> id;
-  auto index_of = [&](Tr::Vertex_handle v) {
+  std::unordered_map<MeshTr::Vertex_handle, std::size_t> id;
+  const MeshTr& tr = c3t3.triangulation();
+  auto index_of = [&](MeshTr::Vertex_handle v) {
     auto [it, fresh] = id.try_emplace(v, points.size());
-    if (fresh) points.push_back(v->point());
+    if (fresh) points.push_back(tr.point(v).point());
     return it->second;
   };
-  for (auto f = c2t3.facets_begin(); f != c2t3.facets_end(); ++f) {
+  for (auto f = c3t3.facets_in_complex_begin(); f != c3t3.facets_in_complex_end(); ++f) {
     const int i = f->second;
     triangles.push_back({index_of(f->first->vertex((i + 1) & 3)),
                          index_of(f->first->vertex((i + 2) & 3)),
@@ -556,18 +575,25 @@ Mesh mesh_offset(const Mesh& object, const ObjectField& field, double offset, do
   const Vec3 c = 0.5 * (box.min + box.max);
   const double radius = 0.5 * box.diagonal() + 2 * offset;
 
-  Tr tr;
-  C2t3 c2t3(tr);
-  for (const Vec3& s : seed_points(object, field, thickened, offset, 0.25 * facet_size))
-    tr.insert(GT::Point_3(s.x(), s.y(), s.z()));
+  const OffsetDomain domain(thickened, c, radius, 1e-6 * radius);
+  C3t3 c3t3;
+  MeshTr& tr = c3t3.triangulation();
+  for (const Vec3& s : seed_points(object, field, thickened, offset, 0.25 * facet_size)) {
+    const MeshTr::Vertex_handle v = tr.insert(MeshTr::Point(MeshTr::Bare_point(s.x(), s.y(), s.z())));
+    if (v == MeshTr::Vertex_handle()) continue;  // hidden (cannot happen with zero weights)
+    c3t3.set_dimension(v, 2);
+    c3t3.set_index(v, domain.surface_index());
+  }
   FABKIT_ASSERT(tr.dimension() == 3, "offset surface: too few seed points");
-  const OffsetSurface surface{&thickened, c, radius, 1e-6 * radius};
   // Facets: angles ≥ 30° (within the mesher's termination guarantee), Delaunay balls of radius
-  // ≤ facet_size, centres ≤ facet_distance from the level set.
-  CGAL::Surface_mesh_default_criteria_3<Tr> criteria(30.0, facet_size, facet_distance);
-  CGAL::make_surface_mesh(c2t3, surface, OffsetOracle(), criteria, CGAL::Manifold_tag(), 0);
+  // ≤ facet_size, centres ≤ facet_distance from the level set; cells are not refined.
+  namespace params = CGAL::parameters;
+  const MeshCriteria criteria(params::facet_angle = 30.0, params::facet_size = facet_size,
+                              params::facet_distance = facet_distance);
+  CGAL::refine_mesh_3(c3t3, domain, criteria, params::no_perturb(), params::no_exude(),
+                      params::manifold());
 
-  return drop_voids(restricted_facets(c2t3));
+  return drop_voids(restricted_facets(c3t3));
 }
 
 void check_manifold_and_self_intersection_free(const Mesh& mesh, const std::string& what) {
@@ -1213,6 +1239,10 @@ std::optional<Mesh> subtract(const Mesh& shell, std::vector<BoolMesh> cutters, d
     FABKIT_ASSERT(ok, "subtracting the cuts and vents from the shell failed");
     m = to_mesh(out);
   }
+  // The corefinement lists vertices in an order that varies from run to run (the solid itself
+  // does not); welding keeps the first of two close vertices, so the order is fixed first, and
+  // with it the written files.
+  canonicalize(m);
   weld_close_vertices(m, weld_tolerance, shell);
   fragments = drop_fragments(m, 1e-4 * std::abs(signed_volume(m)));
   InfoOptions check;

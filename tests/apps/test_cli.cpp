@@ -770,6 +770,22 @@ TEST(Cli, FlexmoldMoldStlIsManifoldWithFourPatches) {
   EXPECT_NEAR(mold_mm3, reported_mm3, 0.01 * reported_mm3);
 }
 
+// Two runs are two processes with different heap addresses (ASLR) and thread timings; the files
+// they write are the same bytes (the report differs only in its timings).
+TEST(Cli, FlexmoldSameInputSameFiles) {
+  const std::string a = testing::temp_dir() + "/mold_a", b = testing::temp_dir() + "/mold_b";
+  for (const std::string& out : {a, b}) {
+    const RunResult r =
+        run("flexmold -q " + testing::model_path("sphere") + " --resolution 20 --patch-count 4 -o " + out);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  for (const char* file : {"mold.stl", "mold.3mf", "cuts.obj", "preview.glb"}) {
+    const std::string first = slurp(a + "/" + file), second = slurp(b + "/" + file);
+    EXPECT_FALSE(first.empty()) << file;
+    EXPECT_TRUE(first == second) << file << " differs between two runs";
+  }
+}
+
 TEST(Cli, FlexmoldWithFieldAlignedPatches) {
   const std::string out = testing::temp_dir() + "/mold";
   const RunResult r = run("flexmold -q " + testing::model_path("sphere") +

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -494,6 +495,38 @@ TEST(Write3mf, ZipHoldsModelWithAllVerticesInMillimetres) {
   const std::string bad = testing::temp_dir() + "/degenerate.3mf";
   EXPECT_THROW(write_mesh(degenerate, bad), InputError);
   EXPECT_FALSE(std::filesystem::exists(bad));
+}
+
+// The same mesh written twice gives the same bytes (lib3mf would draw random UUIDs), and a
+// different mesh gets different UUIDs; the UUIDs keep RFC 4122's layout.
+TEST(Write3mf, SameMeshSameBytes) {
+  const Mesh shape = shapes::icosphere(2, 10.0);
+  const std::string a = testing::temp_dir() + "/same_a.3mf", b = testing::temp_dir() + "/same_b.3mf";
+  write_mesh(shape, a);
+  write_mesh(shape, b);
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(a), bytes(b));
+  Mesh other = shape;
+  other.positions[0].x() += 0.5;
+  const std::string c = testing::temp_dir() + "/same_c.3mf";
+  write_mesh(other, c);
+  auto uuid = [](const std::string& model) {
+    const std::size_t at = model.find("<object ");
+    const std::size_t u = model.find("UUID=\"", at);
+    return model.substr(u + 6, 36);
+  };
+  const std::string ua = uuid(zip_entry(a, "3D/3dmodel.model"));
+  const std::string uc = uuid(zip_entry(c, "3D/3dmodel.model"));
+  EXPECT_NE(ua, uc);
+  for (const std::string& u : {ua, uc}) {
+    ASSERT_EQ(u.size(), 36u);
+    EXPECT_EQ(u[8], '-');
+    EXPECT_EQ(u[14], '8') << u;  // version 8
+    EXPECT_NE(std::string("89ab").find(u[19]), std::string::npos) << u;  // variant 10
+  }
 }
 
 TEST(WriteGlb, PartsWithColoursAndLinesParseBack) {

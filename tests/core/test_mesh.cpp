@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -88,6 +89,34 @@ TEST(Mesh, RemoveUnreferencedVertices) {
   remove_unreferenced_vertices(m);
   EXPECT_EQ(m.num_vertices(), 12);
   EXPECT_EQ(build_topology(m).num_edges(), 30);
+}
+
+// A mesh listed in a shuffled order (vertices permuted, faces permuted and rotated) becomes the
+// same mesh, element for element, and keeps its geometry (volume) and orientation.
+TEST(Mesh, CanonicalizeUndoesAnyReordering) {
+  const Mesh sphere = shapes::icosphere(2, 10);
+  Mesh shuffled;
+  const int n = sphere.num_vertices();
+  std::vector<int> perm(n);
+  for (int i = 0; i < n; ++i) perm[i] = (7 * i + 3) % n;  // 7 is coprime with 162
+  ASSERT_EQ(n % 7 == 0, false);
+  shuffled.positions.resize(n);
+  for (int i = 0; i < n; ++i) shuffled.positions[perm[i]] = sphere.positions[i];
+  for (int f = sphere.num_faces() - 1; f >= 0; --f) {
+    Tri t = sphere.faces[f];
+    for (int& v : t) v = perm[v];
+    std::rotate(t.begin(), t.begin() + f % 3, t.end());
+    shuffled.faces.push_back(t);
+  }
+  ASSERT_NE(shuffled.positions, sphere.positions);
+  Mesh a = sphere, b = shuffled;
+  canonicalize(a);
+  canonicalize(b);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_NEAR(signed_volume(a), signed_volume(sphere), 1e-9 * signed_volume(sphere));
+  EXPECT_TRUE(std::is_sorted(a.faces.begin(), a.faces.end()));
+  for (const Tri& t : a.faces) EXPECT_LT(t[0], std::min(t[1], t[2]));
 }
 
 TEST(Units, LengthsWithUnits) {

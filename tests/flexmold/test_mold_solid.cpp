@@ -56,6 +56,34 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The outer surface of the shell around a polyhedron inscribed in the sphere of radius r, centred at
+// the origin. The exact offset surface lies between the spheres of radii r_in + t and r + t
+// (r_in: the distance to the nearest face plane), and the mesher's vertices lie on it. Each facet
+// is inscribed in a surface Delaunay ball of radius ≤ facet_size = t (the default), so it lies
+// inside a cap of height at most the sagitta R − √(R² − t²), and under a flat facet the cap is on
+// average at most 3/4 that deep (the equilateral triangle, whose points are nearest its
+// circumcentre: mean |x − c|² = ρ²/4, in the paraboloid approximation). Hence
+//   0 ≤ V(ball r + t) − V(outer) ≤ ¾·sagitta·area(outer) + V(ball r + t) − V(ball r_in + t).
+void expect_inscribed_outer_volume(const MoldSolid& mold, const Mesh& object, double r, double t) {
+  double r_in = r;
+  for (const Tri& f : object.faces) {
+    const Vec3& a = object.positions[f[0]];
+    const Vec3 n = (object.positions[f[1]] - a).cross(object.positions[f[2]] - a).normalized();
+    r_in = std::min(r_in, std::abs(n.dot(a)));
+  }
+  auto ball = [](double radius) { return 4.0 / 3.0 * kPi * std::pow(radius, 3); };
+  double area = 0;
+  for (const Tri& f : mold.outer.faces) {
+    const Vec3& a = mold.outer.positions[f[0]];
+    area += 0.5 * (mold.outer.positions[f[1]] - a).cross(mold.outer.positions[f[2]] - a).norm();
+  }
+  const double big_r = r + t;
+  const double sagitta = big_r - std::sqrt(big_r * big_r - t * t);
+  const double deficit = ball(big_r) - signed_volume(mold.outer);
+  EXPECT_GE(deficit, -1e-6 * ball(big_r));
+  EXPECT_LE(deficit, 0.75 * sagitta * area + ball(big_r) - ball(r_in + t));
+}
+
 TEST(MoldSolid, SphereShellMatchesTheClosedForm) {
   const double r = 30, t = 2.5;
   const Mesh sphere = shapes::icosphere(4, r);
@@ -69,9 +97,10 @@ TEST(MoldSolid, SphereShellMatchesTheClosedForm) {
   EXPECT_EQ(mesh_info(mold.solid).components, 2);  // outer shell + cavity
   // Outer vertices at the thickness from the sphere (analytic distance |p| − r).
   for (const Vec3& p : mold.outer.positions) EXPECT_NEAR(p.norm() - r, t, 0.1);
-  // Shell volume 4/3 π ((r + t)³ − r³).
-  const double expected = 4.0 / 3.0 * kPi * (std::pow(r + t, 3) - std::pow(r, 3));
-  EXPECT_NEAR(mold.stats.mold_volume_ml * 1000, expected, 0.02 * expected);
+  // Shell volume: the outer surface's less the cavity's, the latter the object itself.
+  expect_inscribed_outer_volume(mold, sphere, r, t);
+  EXPECT_NEAR(mold.stats.mold_volume_ml * 1000, signed_volume(mold.outer) - signed_volume(sphere),
+              1e-6 * signed_volume(mold.outer));
   EXPECT_NEAR(mold.stats.cast_volume_ml * 1000, 4.0 / 3.0 * kPi * r * r * r,
               0.01 * 4.0 / 3.0 * kPi * r * r * r);
   // Inner surface: the stat and an independent check from the object's vertices.
@@ -191,11 +220,10 @@ TEST(MoldSolid, EquatorCutOpensTheShellAlongTheGap) {
     const double s = (i + 0.5) * t / n;
     removed += (0.3 + 2 * s * tan_half) * 2 * kPi * (r + s) * t / n;
   }
-  const double shell = 4.0 / 3.0 * kPi * (std::pow(r + t, 3) - std::pow(r, 3));
   const MoldSolid uncut = build_mold_solid(sphere, {}, options);
   EXPECT_NEAR((uncut.stats.mold_volume_ml - mold.stats.mold_volume_ml) * 1000, removed,
               0.1 * removed);
-  EXPECT_NEAR(uncut.stats.mold_volume_ml * 1000, shell, 0.02 * shell);
+  expect_inscribed_outer_volume(uncut, sphere, r, t);
   EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
 }
 
@@ -447,12 +475,12 @@ TEST(MoldSolid, CutUpANarrowSlotNarrowsToASlab) {
   }
 }
 
-// Not yet: the outputs should be byte-identical for the same input (docs/ARCHITECTURE.md,
-// Conventions), but CGAL's Surface_mesher, which meshes the outer surface, keys maps by the
-// addresses of the elements it creates (CGAL issue #6240: fixed for Mesh_3, not for
-// Surface_mesher), so two runs give slightly different outer surfaces (hand: mold volumes equal
-// to 1e-12). Kept as the target: a torus with its two cuts and its vents, built twice.
-TEST(MoldSolid, DISABLED_SameInputSameSolid) {
+// The outputs are byte-identical for the same input (docs/ARCHITECTURE.md, Conventions). Two
+// sources of run-to-run variation are removed: the outer surface comes from Mesh_3 (CGAL's older
+// Surface_mesher ordered its refinement queues by address, CGAL #6240), and the corefinement's
+// vertex order, which varies, is made canonical. A torus with its two cuts and its vent, built
+// twice in one process (different heap layouts).
+TEST(MoldSolid, SameInputSameSolid) {
   const Mesh torus = shapes::torus(30, 12, 48, 24);
   std::vector<std::vector<Vec3>> cuts;
   for (const Polyline3& loop : slice_plane(torus, Vec3::Zero(), Vec3::UnitY())) {

@@ -2,7 +2,9 @@
 // different API).
 #include <lib3mf/Model/COM/NMR_DLLInterfaces.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -43,6 +45,32 @@ void check(LIB3MFRESULT result, NMR::PLib3MFBase* object, const std::string& pat
                    std::to_string(result) + (message.empty() ? "" : ": " + message) + ")");
 }
 
+// A UUID (RFC 4122 layout, version 8 "custom") derived from the geometry and a role, instead of
+// lib3mf's random ones: the same mesh gives a byte-identical file. FNV-1a 64 over the raw vertex
+// and triangle data, run twice with different offsets for the 128 bits.
+std::string geometry_uuid(const std::vector<NMR::MODELMESHVERTEX>& vertices,
+                          const std::vector<NMR::MODELMESHTRIANGLE>& triangles, const char* role) {
+  auto fnv = [&](std::uint64_t h) {
+    auto eat = [&h](const void* data, std::size_t n) {
+      const auto* bytes = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < n; ++i) h = (h ^ bytes[i]) * 0x100000001b3ull;
+    };
+    eat(role, std::strlen(role));
+    eat(vertices.data(), vertices.size() * sizeof(NMR::MODELMESHVERTEX));
+    eat(triangles.data(), triangles.size() * sizeof(NMR::MODELMESHTRIANGLE));
+    return h;
+  };
+  std::uint64_t hi = fnv(0xcbf29ce484222325ull), lo = fnv(0x84222325cbf29ce4ull);
+  hi = (hi & ~0xf000ull) | 0x8000ull;                     // version 8
+  lo = (lo & 0x3fffffffffffffffull) | 0x8000000000000000ull;  // variant 10
+  char text[37];
+  std::snprintf(text, sizeof text, "%08x-%04x-%04x-%04x-%012llx", static_cast<unsigned>(hi >> 32),
+                static_cast<unsigned>((hi >> 16) & 0xffff), static_cast<unsigned>(hi & 0xffff),
+                static_cast<unsigned>(lo >> 48),
+                static_cast<unsigned long long>(lo & 0xffffffffffffull));
+  return text;
+}
+
 // Builds the lib3mf model (one mesh object, one build item) and writes it.
 void write_model(std::vector<NMR::MODELMESHVERTEX>& vertices, std::vector<NMR::MODELMESHTRIANGLE>& triangles,
                  const std::string& path) {
@@ -59,9 +87,15 @@ void write_model(std::vector<NMR::MODELMESHVERTEX>& vertices, std::vector<NMR::M
                                            static_cast<DWORD>(vertices.size()), triangles.data(),
                                            static_cast<DWORD>(triangles.size())),
         object.get(), path, "lib3mf_meshobject_setgeometry");
+  check(NMR::lib3mf_object_setuuidutf8(object.get(), geometry_uuid(vertices, triangles, "object").c_str()),
+        object.get(), path, "lib3mf_object_setuuidutf8");
   Lib3mfHandle build_item;
   check(NMR::lib3mf_model_addbuilditem(model.get(), object.get(), nullptr, build_item.out()), model.get(),
         path, "lib3mf_model_addbuilditem");
+  check(NMR::lib3mf_builditem_setuuidutf8(build_item.get(), geometry_uuid(vertices, triangles, "item").c_str()),
+        build_item.get(), path, "lib3mf_builditem_setuuidutf8");
+  check(NMR::lib3mf_model_setbuilduuidutf8(model.get(), geometry_uuid(vertices, triangles, "build").c_str()),
+        model.get(), path, "lib3mf_model_setbuilduuidutf8");
   Lib3mfHandle writer;
   check(NMR::lib3mf_model_querywriter(model.get(), "3mf", writer.out()), model.get(), path,
         "lib3mf_model_querywriter");
