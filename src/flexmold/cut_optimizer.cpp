@@ -450,7 +450,9 @@ int Optimizer::piece_count() {
 
 // Splits the kept polylines longer than max_length (split_polylines). A polyline left whole keeps
 // its entry (its piece and slits are unchanged); the segments start unevaluated. False if nothing
-// was split.
+// was split. All kept polylines, not only those between two different pieces: splitting only
+// those (tried, 2026-12-17) left ChineseDragon-10kv in 2 pieces instead of 1, since removing part
+// of a cut inside a piece can relax it enough for a later join.
 bool Optimizer::refine(double max_length) {
   std::vector<int> origin;
   CutLayout split = split_polylines(mesh_, result_.cuts, result_.kept, max_length, origin);

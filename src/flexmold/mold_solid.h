@@ -4,7 +4,8 @@
 //
 // The cavity is the object's own mesh (faces reversed), so the inner surface reproduces the
 // object exactly; the outer surface is the offset surface at distance `thickness_mm`, meshed by
-// CGAL's Delaunay surface mesher (closed and manifold by construction). Cuts and vent channels
+// CGAL Mesh_3's restricted-Delaunay facet refinement with its manifold option (closed and
+// manifold by construction, and the same for the same input). Cuts and vent channels
 // are subtracted by corefinement. Everything CGAL lives in mold_solid_cgal.cpp.
 #pragma once
 
