@@ -37,6 +37,21 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_
 if(NOT FABKIT_GIT_COMMIT)
   set(FABKIT_GIT_COMMIT "unknown")
 endif()
+# Re-run the configuration when HEAD moves (a commit, a checkout), so an incremental build does
+# not report the commit it was first configured at.
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE FABKIT_GIT_DIR OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(FABKIT_GIT_DIR AND EXISTS "${FABKIT_GIT_DIR}/HEAD")
+  set(FABKIT_GIT_DEPENDS "${FABKIT_GIT_DIR}/HEAD")
+  execute_process(COMMAND git symbolic-ref -q HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE FABKIT_GIT_REF OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  foreach(f "${FABKIT_GIT_REF}" packed-refs)
+    if(f AND EXISTS "${FABKIT_GIT_DIR}/${f}")
+      list(APPEND FABKIT_GIT_DEPENDS "${FABKIT_GIT_DIR}/${f}")
+    endif()
+  endforeach()
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FABKIT_GIT_DEPENDS})
+endif()
 
 # Per-target warnings and sanitizers (no global CMAKE_CXX_FLAGS; STYLE.md).
 add_library(fabkit_options INTERFACE)
