@@ -66,17 +66,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 //   0 ≤ V(ball r + t) − V(outer) ≤ ¾·sagitta·area(outer) + V(ball r + t) − V(ball r_in + t).
 void expect_inscribed_outer_volume(const MoldSolid& mold, const Mesh& object, double r, double t) {
   double r_in = r;
-  for (const Tri& f : object.faces) {
-    const Vec3& a = object.positions[f[0]];
-    const Vec3 n = (object.positions[f[1]] - a).cross(object.positions[f[2]] - a).normalized();
-    r_in = std::min(r_in, std::abs(n.dot(a)));
-  }
+  for (int f = 0; f < object.num_faces(); ++f)
+    r_in = std::min(r_in, std::abs(face_normal(object, f).dot(object.positions[object.faces[f][0]])));
   auto ball = [](double radius) { return 4.0 / 3.0 * kPi * std::pow(radius, 3); };
   double area = 0;
-  for (const Tri& f : mold.outer.faces) {
-    const Vec3& a = mold.outer.positions[f[0]];
-    area += 0.5 * (mold.outer.positions[f[1]] - a).cross(mold.outer.positions[f[2]] - a).norm();
-  }
+  for (int f = 0; f < mold.outer.num_faces(); ++f) area += face_area(mold.outer, f);
   const double big_r = r + t;
   const double sagitta = big_r - std::sqrt(big_r * big_r - t * t);
   const double deficit = ball(big_r) - signed_volume(mold.outer);
