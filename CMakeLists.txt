@@ -4,6 +4,14 @@ project(fabkit VERSION 0.1.0 LANGUAGES CXX)
 option(FABKIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(FABKIT_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" OFF)
 option(FABKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The Python module (python/) loads into an uninstrumented interpreter, so the sanitizer build
+# leaves it out; its tests run in the Release pass.
+if(FABKIT_SANITIZE)
+  set(fabkit_python_default OFF)
+else()
+  set(fabkit_python_default ON)
+endif()
+option(FABKIT_BUILD_PYTHON "Build the Python module `fabkit` (pybind11) into build/python" ${fabkit_python_default})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -11,6 +19,10 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# The static libraries also go into the Python module, a shared object.
+if(FABKIT_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
@@ -70,6 +82,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/src/flexmold/CMakeLists.txt)
   add_subdirectory(src/flexmold)  # FlexMolds (chapter 4), being built up module by module
 endif()
 add_subdirectory(apps/fabkit)
+if(FABKIT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(FABKIT_BUILD_TESTS)
   enable_testing()

@@ -1,4 +1,4 @@
-// Joinery micro-benchmarks (issue 4 targets): the sink-set search of thesis §3.5.1, 100k random
+// Joinery micro-benchmarks: the sink-set search of thesis §3.5.1, 100k random
 // maximal independent sets on a 120-slice graph (target ≤ 0.3 s).
 #include <benchmark/benchmark.h>
 

@@ -1,8 +1,10 @@
-// Periodic homogenization with quadratic tets on cubic-cross lattices of growing size
-// (issue 3 §7: compare with ~60k and ~126k linear tets).
+// The topology enumeration of thesis §5.3 (all 1 205 topologies; target 30 s) and periodic
+// homogenization with quadratic tets on cubic-cross lattices of growing size (compared with the
+// thesis's ~60k and ~126k linear tets, §5.4).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include "texture/enumerate.h"
 #include "texture/tet_homogenize.h"
 
 namespace {
@@ -47,6 +49,13 @@ void homogenize_cubic(benchmark::State& state) {
 }  // namespace
 
 // The cubic runs first: peak memory (ru_maxrss) only grows within the process.
+void enumerate(benchmark::State& state) {
+  fabkit::texture::Enumeration e;
+  for (auto _ : state) e = fabkit::texture::enumerate_topologies();
+  state.counters["topologies"] = static_cast<double>(e.topologies.size());
+}
+
+BENCHMARK(enumerate)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(homogenize_cubic)->Args({30, 6})->Args({36, 8})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(homogenize)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK_MAIN();

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""End-to-end FlexMolds benchmark (issue 5 targets): `fabkit flexmold MODEL` at the defaults, each
+"""End-to-end FlexMolds benchmark: `fabkit flexmold MODEL` at the defaults, each
 run in its own process so its peak memory (wait4 rusage) is its own. Prints one markdown table for
 BENCHMARKS.md: median wall time over the repetitions, per-stage seconds, the quality figures of
-the median run, and the ratio to the target (thesis Table 4.1 anchors: bunny 12 min, the issue's
-targets: hand 30 s, bunny00 3 min, 4 GB).
+the median run, and the ratio to the target (thesis Table 4.1 anchors: bunny 12 min; the
+targets set for this project: hand 30 s, bunny00 3 min, 4 GB).
 
 Usage: flexmold_pipeline.py FABKIT REPETITIONS MODEL.off [MODEL.off ...] [-- EXTRA ARGS]
 """

@@ -32,6 +32,7 @@ TARGETS = {
     "query/bunny00": ("heat geodesic query bunny00", 50),
     "homogenize/30/6/iterations:1": ("P2-tet homogenization, cross lattice, ~67k tets", 4700),
     "homogenize/36/7/iterations:1": ("P2-tet homogenization, cross lattice, ~110k tets", 9500),
+    "enumerate/iterations:1": ("texture topology enumeration (all 1 205, thesis §5.3)", 30000),
     "sink_set/100000": ("joinery sink-set search, 100k tries, 120 slices / 400 arcs", 300),
     "homogenize_cubic/30/6/iterations:1": ("P2-tet homogenization, octant solver, cross lattice, ~67k tets", 2100),
     "homogenize_cubic/36/8/iterations:1": ("P2-tet homogenization, octant solver, cross lattice, ~140k tets", 9500),

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""End-to-end elastic-texture pipeline benchmark (issue 3 §7): for each pattern, inflate + mesh +
+"""End-to-end elastic-texture pipeline benchmark: for each pattern, inflate + mesh +
 homogenize at the default resolution and at a 2x finer one, each run in its own process so that its
 peak memory (wait4 rusage) is its own. Prints one markdown section for BENCHMARKS.md.
 

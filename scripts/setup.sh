@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Idempotent set-up for a fresh Debian 12 machine: installs only the Debian packages that are
-# missing (prusa-slicer, python3-ezdxf and librsvg2-bin check outputs in tests), then extracts the test models from libcgal-demo into data/ (git-ignored).
+# missing (pybind11 builds the Python module `fabkit` into build/python, which the tests import
+# with Debian's numpy and pytest; prusa-slicer, python3-ezdxf and librsvg2-bin check outputs in
+# tests), then extracts the test models from libcgal-demo into data/ (git-ignored).
 # Usage: scripts/setup.sh            (packages + data)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -11,6 +13,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev
   libpolyclipping-dev lib3mf-dev libzip-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
   prusa-slicer python3-ezdxf librsvg2-bin
 )
 

@@ -4,14 +4,19 @@ include(GoogleTest)
 # One executable per test file, so a change rebuilds little and ctest runs them in parallel.
 # Labels: "fast" (default suite, also under sanitizers) or "slow" (ctest -L slow).
 # Each test links only the core parts it needs (plus fabkit_core_io for loading models).
+# Helpers every test links: model paths, temporary folders, tool checks, the GLB reader.
+add_library(fabkit_testing STATIC testing.cpp glb_reader.cpp)
+target_include_directories(fabkit_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fabkit_testing PUBLIC fabkit_core_io GTest::gtest PRIVATE TinyGLTF::TinyGLTF)
+target_compile_definitions(fabkit_testing PUBLIC
+  FABKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes"
+  FABKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  FABKIT_TEST_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools"
+  FABKIT_BINARY="$<TARGET_FILE:fabkit>")
+
 function(fabkit_add_test name source label)
-  add_executable(${name} ${source} testing.cpp)
-  target_link_libraries(${name} PRIVATE ${ARGN} fabkit_core_io GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE
-    FABKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes"
-    FABKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-    FABKIT_BINARY="$<TARGET_FILE:fabkit>")
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} fabkit_testing GTest::gtest GTest::gtest_main)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -50,6 +55,7 @@ fabkit_add_test(test_insertion joinery/test_insertion.cpp fast fabkit_joinery)
 fabkit_add_test(test_assembly joinery/test_assembly.cpp fast fabkit_joinery)
 fabkit_add_test(test_isoperimetric joinery/test_isoperimetric.cpp fast fabkit_joinery)
 fabkit_add_test(test_assembly_html joinery/test_assembly_html.cpp fast fabkit_joinery)
+fabkit_add_test(test_joinery_pipeline joinery/test_pipeline.cpp fast fabkit_joinery)
 fabkit_add_test(test_patches flexmold/test_patches.cpp fast fabkit_flexmold fabkit_core_field)
 fabkit_add_test(test_shell_sim flexmold/test_shell_sim.cpp fast fabkit_flexmold)
 fabkit_add_test(test_vents flexmold/test_vents.cpp fast fabkit_flexmold)
@@ -58,3 +64,17 @@ fabkit_add_test(test_mold_solid flexmold/test_mold_solid.cpp fast fabkit_flexmol
 fabkit_add_test(test_cut_optimizer flexmold/test_cut_optimizer.cpp fast fabkit_flexmold)
 fabkit_add_test(test_cut_optimizer_slow flexmold/test_cut_optimizer.cpp slow fabkit_flexmold)
 target_compile_definitions(test_cut_optimizer_slow PRIVATE FABKIT_SLOW_TESTS)
+
+# The Python bindings, one ctest test per pytest function (so ctest -j runs them side by side).
+if(FABKIT_BUILD_PYTHON)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fabkit.py)
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fabkit.py python_tests REGEX "^def test_")
+  foreach(line IN LISTS python_tests)
+    string(REGEX REPLACE "^def (test_[a-z0-9_]+).*" "\\1" name "${line}")
+    add_test(NAME python.${name}
+             COMMAND ${FABKIT_PYTHON} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fabkit.py::${name})
+    set_tests_properties(python.${name} PROPERTIES LABELS fast ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FABKIT_BINARY=$<TARGET_FILE:fabkit>;FABKIT_DATA_DIR=${PROJECT_SOURCE_DIR}/data/meshes;FABKIT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

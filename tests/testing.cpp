@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "core/error.h"
@@ -32,6 +33,45 @@ Mesh load_model_scaled(const std::string& name, double size_mm) {
   const double scale = size_mm / (hi - lo).maxCoeff();
   for (Vec3& p : mesh.positions) p *= scale;
   return mesh;
+}
+
+bool in_ci() {
+  const char* ci = std::getenv("CI");
+  if (!ci || !*ci) return false;
+  const std::string v = ci;
+  return v != "0" && v != "false";
+}
+
+bool have_program(const std::string& name) {
+  return std::system(("command -v " + name + " >/dev/null 2>&1").c_str()) == 0;
+}
+
+PngColours png_colours(const std::string& png) {
+  PngColours out;
+  const std::string log = png + ".colours";
+  const std::string command = "/usr/bin/python3 " + std::string(FABKIT_TEST_TOOLS_DIR) + "/png_colours.py " + png +
+                              " >" + log + " 2>&1";
+  const int code = std::system(command.c_str());
+  std::ifstream in(log);
+  std::string word;
+  if (code != 0) {
+    std::getline(in, out.error, '\0');
+    return out;
+  }
+  while (in >> word) {
+    if (word == "size") {
+      in >> out.width >> out.height;
+      continue;
+    }
+    PngColours::Box box;
+    in >> box.count >> box.x0 >> box.y0 >> box.x1 >> box.y1;
+    if (word == "red") out.red = box;
+    if (word == "reddish") out.reddish = box;
+    if (word == "bluish") out.bluish = box;
+    if (word == "ink") out.ink = box;
+  }
+  out.ok = out.width > 0;
+  return out;
 }
 
 namespace {

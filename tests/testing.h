@@ -15,5 +15,37 @@ Mesh load_model(const std::string& name);
 Mesh load_model_scaled(const std::string& name, double size_mm);
 //! A fresh empty temporary directory, removed at process exit.
 std::string temp_dir();
+//! Whether the suite runs under CI (environment variable CI set, and not "0" or "false"): there a
+//! missing external checker (PrusaSlicer, ezdxf, rsvg-convert, python3) fails the test instead of
+//! skipping it, so that a green run means every check ran (scripts/setup.sh installs them all).
+bool in_ci();
+//! Whether `command -v NAME` finds a program.
+bool have_program(const std::string& name);
+
+//! What an 8-bit PNG shows, read by tests/tools/png_colours.py (Python's zlib, not fabkit):
+//! per colour class the pixel count and bounding box (pixels; −1 when empty). `ok` false (and
+//! `error` set) when the script failed.
+struct PngColours {
+  struct Box {
+    int count = 0, x0 = -1, y0 = -1, x1 = -1, y1 = -1;
+  };
+  bool ok = false;
+  std::string error;
+  int width = 0, height = 0;
+  Box red;               //!< fully covered red pixels (r > 150, g and b < 50)
+  Box reddish, bluish;   //!< red or blue ink, antialiased hairlines included
+  Box ink;               //!< every opaque pixel that is not near-white
+};
+PngColours png_colours(const std::string& png);
 
 }  // namespace fabkit::testing
+
+//! In a test body: skips the test (fails it under CI) unless `available`; `what` names the tool
+//! and its Debian package.
+#define FABKIT_REQUIRE_TOOL(available, what)                                                   \
+  do {                                                                                         \
+    if (!(available)) {                                                                        \
+      if (::fabkit::testing::in_ci()) FAIL() << what << " is missing (CI requires it; scripts/setup.sh installs it)"; \
+      GTEST_SKIP() << what << " is missing: not checked";                                      \
+    }                                                                                          \
+  } while (false)

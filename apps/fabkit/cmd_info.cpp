@@ -32,24 +32,6 @@ Mesh read_input(const std::string& path, const std::string& size, Report& report
   return mesh;
 }
 
-Mesh prepare_one_component(const Mesh& input, const std::string& path, RepairMode mode, const std::string& why,
-                           Report& report, Progress& progress, RepairSummary& repair) {
-  Mesh mesh;
-  {
-    auto stage = report.stage("validate", &progress);
-    RepairOptions options;
-    options.on_progress = [&progress](double f, const char* what) { progress.update(f, what); };
-    mesh = prepare_input(input, path, mode, &repair, options);
-    InfoOptions info_options;
-    info_options.self_intersections = false;
-    const MeshInfo info = mesh_info(mesh, info_options);
-    if (info.components != 1)
-      throw InputError(path + ": " + std::to_string(info.components) + " separate components; " + why);
-  }
-  report.results()["repair"] = to_json(repair);
-  return mesh;
-}
-
 namespace {
 
 struct InfoArgs {

@@ -8,7 +8,6 @@
 #include <string>
 
 #include "core/mesh.h"
-#include "core/repair.h"
 #include "core/report.h"
 
 namespace fabkit::cli {
@@ -26,6 +25,8 @@ void add_repair_command(CLI::App& app, const GlobalOptions& global, Action& acti
 void add_demo_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_field_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& action);
+void add_texture_tile_command(CLI::App& texture, const GlobalOptions& global, Action& action);
+void add_texture_homogenize_command(CLI::App& texture, const GlobalOptions& global, Action& action);
 void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& action);
 
@@ -35,11 +36,5 @@ double length_option(const std::string& text, const std::string& name);
 //! What every mesh command does first: records the input (path, SHA-256) in the report, reads it
 //! (stage "read") and, if `size` is not empty, rescales it so its largest extent is that length.
 Mesh read_input(const std::string& path, const std::string& size, Report& report, Progress& progress);
-
-//! Stage "validate" of the pipelines: prepare_input (repair or refuse per `mode`), then refuse a
-//! mesh of several components with "PATH: N separate components; `why`". Records the repair in
-//! report.results()["repair"].
-Mesh prepare_one_component(const Mesh& input, const std::string& path, RepairMode mode, const std::string& why,
-                           Report& report, Progress& progress, RepairSummary& repair);
 
 }  // namespace fabkit::cli

@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "core/output.h"
 #include "core/report.h"
 
 namespace {
@@ -24,6 +25,7 @@ std::string one_line(std::string s) {
 
 int main(int argc, char** argv) {
   using namespace fabkit;
+  remove_outputs_on_signals();  // Ctrl-C or a kill leaves no half-written output folder
   CLI::App app{"fabkit: turn 3D models into things cheap machines can make", "fabkit"};
   app.require_subcommand(1);
   app.fallthrough();  // global flags (-q) may follow the subcommand

@@ -5,6 +5,7 @@
 #include <polyclipping/clipper.hpp>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "core/error.h"
@@ -152,6 +153,7 @@ Polygon2 convex_hull(std::vector<Vec2> pts) {
   const auto cross = [](const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); };
   std::sort(pts.begin(), pts.end(),
             [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
   if (pts.size() < 3) return pts;
   Polygon2 h(2 * pts.size());
   size_t k = 0;
@@ -165,6 +167,49 @@ Polygon2 convex_hull(std::vector<Vec2> pts) {
   }
   h.resize(k - 1);
   return h;
+}
+
+Vec2 area_centroid(const Polygons2& polys) {
+  Vec2 sum = Vec2::Zero(), mean = Vec2::Zero();
+  double area2 = 0.0;
+  size_t n = 0;
+  for (const Polygon2& ring : polys)
+    for (size_t e = 0; e < ring.size(); ++e) {
+      const Vec2& a = ring[e];
+      const Vec2& b = ring[(e + 1) % ring.size()];
+      const double w = a.x() * b.y() - b.x() * a.y();
+      area2 += w;
+      sum += w * (a + b);
+      mean += a;
+      ++n;
+    }
+  if (std::abs(area2) > 1e-12) return sum / (3.0 * area2);
+  return n ? Vec2(mean / double(n)) : Vec2::Zero();
+}
+
+double min_area_rect_angle(const Polygon2& hull) {
+  double best_area = INFINITY, best_angle = 0.0;
+  for (size_t e = 0; e < hull.size(); ++e) {
+    const Vec2 d = hull[(e + 1) % hull.size()] - hull[e];
+    if (d.squaredNorm() == 0.0) continue;
+    const double angle = -std::atan2(d.y(), d.x());
+    const double c = std::cos(angle), s = std::sin(angle);
+    Vec2 lo = Vec2::Constant(INFINITY), hi = Vec2::Constant(-INFINITY);
+    for (const Vec2& p : hull) {
+      const Vec2 q = rotated(p, c, s);
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    const double area = (hi - lo).prod();
+    if (area < best_area * (1 - 1e-12)) {
+      best_area = area;
+      best_angle = angle;
+    }
+  }
+  double a = std::fmod(best_angle, std::numbers::pi / 2);
+  if (a < 0) a += std::numbers::pi / 2;
+  if (std::numbers::pi / 2 - a < 1e-9) a = 0.0;
+  return a;
 }
 
 }  // namespace fabkit

@@ -71,8 +71,17 @@ Polygons2 offset_polyline(const Polygon2& path, bool closed, double delta_mm, co
 double signed_area(const Polygon2& poly);
 
 //! Convex hull (Andrew's monotone chain): counter-clockwise, no repeated end point, collinear
-//! points dropped; fewer than 3 points are returned as given (sorted).
+//! and repeated points dropped; fewer than 3 distinct points are returned sorted.
 Polygon2 convex_hull(std::vector<Vec2> points);
+//! p turned by the angle whose cosine and sine are c and s (counter-clockwise).
+inline Vec2 rotated(const Vec2& p, double c, double s) { return Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y()); }
+//! Rotation in [0, π/2) that makes the minimum-area bounding rectangle of a convex hull
+//! (convex_hull's output) axis-aligned: that rectangle has a side on a hull edge (Freeman &
+//! Shapira 1975), so trying each edge is exact.
+double min_area_rect_angle(const Polygon2& hull);
+//! Area centroid of a polygon set (holes count negatively); the mean of the ring vertices if the
+//! signed area vanishes (|2A| ≤ 1e-12), (0, 0) for no vertex.
+Vec2 area_centroid(const Polygons2& polys);
 //! Sum of signed areas: the covered area of a well-formed set (holes count negatively).
 double signed_area(const Polygons2& polys);
 

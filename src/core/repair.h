@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/mesh.h"
+#include "core/progress.h"
 #include "core/report.h"
 #include "core/validate.h"
 
@@ -76,6 +77,12 @@ Json to_json(const RepairSummary& summary);
 //! "PATH: mesh is not clean (...counts...); rerun with --repair auto".
 Mesh prepare_input(const Mesh& mesh, const std::string& path, RepairMode mode,
                    RepairSummary* summary_out = nullptr, const RepairOptions& options = {});
+
+//! What a pipeline that needs one closed surface calls (its "validate" stage): prepare_input,
+//! then InputError "NAME: N separate components; `why`" for a mesh of several components.
+//! Progress of the repair goes to `log`.
+Mesh prepare_one_component(const Mesh& input, const std::string& name, RepairMode mode, const std::string& why,
+                           RepairSummary* summary_out, const StageLog& log);
 
 //! Sampled one-sided Hausdorff distance max_{p in a} d(p, b), in the meshes' units. `samples`
 //! points are spread over `a` by area (fixed seed), plus all its vertices.

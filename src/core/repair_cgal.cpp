@@ -378,4 +378,17 @@ Mesh prepare_input(const Mesh& mesh, const std::string& path, RepairMode mode, R
   return std::move(r.mesh);
 }
 
+Mesh prepare_one_component(const Mesh& input, const std::string& name, RepairMode mode, const std::string& why,
+                           RepairSummary* summary_out, const StageLog& log) {
+  RepairOptions options;
+  if (const auto cb = log.detail_callback()) options.on_progress = [cb](double f, const char* what) { cb(f, what); };
+  Mesh mesh = prepare_input(input, name, mode, summary_out, options);
+  InfoOptions info_options;
+  info_options.self_intersections = false;
+  const MeshInfo info = mesh_info(mesh, info_options);
+  if (info.components != 1)
+    throw InputError(name + ": " + std::to_string(info.components) + " separate components; " + why);
+  return mesh;
+}
+
 }  // namespace fabkit

@@ -173,6 +173,19 @@ void Progress::message(const std::string& line) {
   std::cerr << (tty_ ? "" : "fabkit: ") << line << "\n";
 }
 
+ProgressCallback Progress::callback() {
+  return [this](const ProgressEvent& e) {
+    switch (e.kind) {
+      case ProgressEvent::Kind::kBeginStage: begin_stage(std::string(e.stage)); break;
+      case ProgressEvent::Kind::kUpdate: update(e.fraction, std::string(e.text)); break;
+      case ProgressEvent::Kind::kUpdateSame: update(e.fraction); break;
+      case ProgressEvent::Kind::kEndStage: end_stage(); break;
+      case ProgressEvent::Kind::kAbandonStage: abandon_stage(); break;
+      case ProgressEvent::Kind::kMessage: message(std::string(e.text)); break;
+    }
+  };
+}
+
 // ---- Report ----
 Report::Report(std::string command, int argc, const char* const* argv)
     : start_(std::chrono::steady_clock::now()) {
@@ -210,6 +223,10 @@ Report::Stage::~Stage() {
   }
   report_.json_["stages"].push_back({{"name", name_}, {"seconds", s}});
   if (progress_) progress_->end_stage();
+}
+
+void Report::add_stages(const std::vector<StageTime>& stages) {
+  for (const StageTime& s : stages) json_["stages"].push_back({{"name", s.name}, {"seconds", s.seconds}});
 }
 
 const Json& Report::finish() {

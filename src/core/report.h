@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/progress.h"
+
 namespace fabkit {
 
 using Json = nlohmann::ordered_json;
@@ -24,6 +26,8 @@ class Progress {
   void abandon_stage();  //!< ends the current stage silently (it failed; the error says why)
   void message(const std::string& line);  //!< a plain informational line (not when quiet)
   bool quiet() const { return quiet_; }
+  //! A ProgressCallback that draws a library pipeline's events here (this must outlive it).
+  ProgressCallback callback();
 
  private:
   bool quiet_;
@@ -61,6 +65,9 @@ class Report {
   Stage stage(const std::string& name, Progress* progress = nullptr) {
     return Stage(*this, name, progress);
   }
+
+  //! Appends the stages a library pipeline timed (its result's `stages`), in order.
+  void add_stages(const std::vector<StageTime>& stages);
 
   //! Fills in total time and peak memory and returns the document.
   const Json& finish();

@@ -37,6 +37,7 @@
 #include "core/error.h"
 #include "core/shapes.h"
 #include "core/spatial.h"
+#include "core/point_index.h"
 #include "core/union_find.h"
 #include "core/validate.h"
 #include "flexmold/mold_solid.h"
@@ -139,18 +140,13 @@ void check_closed_oriented(const Mesh& mesh, const std::string& what) {
 
 // Per vertex, a representative of its connected component (through faces).
 std::vector<int> vertex_components(const Mesh& mesh) {
-  std::vector<int> parent(mesh.num_vertices());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto root = [&](int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  UnionFind groups(mesh.num_vertices());
   for (const Tri& t : mesh.faces) {
-    parent[root(t[1])] = root(t[0]);
-    parent[root(t[2])] = root(t[0]);
+    groups.unite(t[1], t[0]);
+    groups.unite(t[2], t[0]);
   }
-  for (int v = 0; v < mesh.num_vertices(); ++v) parent[v] = root(v);
-  return parent;
+  for (int v = 0; v < mesh.num_vertices(); ++v) groups.find(v);
+  return groups.parent;
 }
 
 std::array<double, 3> barycentric(const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -1165,34 +1161,7 @@ void weld_close_vertices(Mesh& m, double tolerance, const Mesh& shell) {
     const Vec3& p = m.positions[v];
     return original.count({p.x(), p.y(), p.z()}) > 0;
   };
-  const int nv = m.num_vertices();
-  UnionFind sets(nv);
-  auto cell = [&](const Vec3& p) {
-    return std::array<std::int64_t, 3>{static_cast<std::int64_t>(std::floor(p.x() / tolerance)),
-                                       static_cast<std::int64_t>(std::floor(p.y() / tolerance)),
-                                       static_cast<std::int64_t>(std::floor(p.z() / tolerance))};
-  };
-  std::map<std::array<std::int64_t, 3>, std::vector<int>> grid;
-  for (int v = 0; v < nv; ++v) grid[cell(m.positions[v])].push_back(v);
-  for (int v = 0; v < nv; ++v) {
-    const auto c = cell(m.positions[v]);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
-          if (it == grid.end()) continue;
-          for (int w : it->second)
-            if (w < v && (m.positions[w] - m.positions[v]).norm() <= tolerance && !(is_original(v) && is_original(w)))
-              sets.unite(v, w);
-        }
-  }
-  std::vector<Tri> faces;
-  for (Tri t : m.faces) {
-    for (int& v : t) v = sets.find(v);
-    if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) faces.push_back(t);
-  }
-  m.faces = std::move(faces);
-  remove_unreferenced_vertices(m);
+  weld_vertices(m, tolerance, [&](int v, int w) { return !(is_original(v) && is_original(w)); });
 }
 
 // Closed components far too small to be a mold piece (slivers left between neighbouring cutters,

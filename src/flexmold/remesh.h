@@ -1,4 +1,4 @@
-// The simulation mesh of FlexMolds (thesis §4.2.1, issue step 3): a uniform remesh of the cast
+// The simulation mesh of FlexMolds (thesis §4.2.1): a uniform remesh of the cast
 // object's surface, so the extraction simulation sees near-equilateral triangles of one size
 // whatever the input tessellation (the projective-dynamics stretch is per triangle; slivers and
 // tiny faces make it noisy and slow). Patches are then laid out on this mesh, so their borders

@@ -7,10 +7,12 @@
 
 #include <cmath>
 #include <functional>
+#include <numbers>
 #include <numeric>
 #include <vector>
 
 #include "core/error.h"
+#include "core/union_find.h"
 #include "flexmold/remesh.h"
 
 namespace fabkit::flexmold {
@@ -27,15 +29,11 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 // initial patch came off under 1.5). A cube's edges (one 1.2 m polyline) stay.
 void drop_short_features(const SurfaceMesh& sm, SurfaceMesh::Property_map<SurfaceMesh::Edge_index, bool>& constrained,
                          double min_length) {
-  std::vector<int> parent(sm.number_of_vertices());
-  std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> find = [&](int v) { return parent[v] == v ? v : parent[v] = find(parent[v]); };
+  UnionFind groups(static_cast<int>(sm.number_of_vertices()));
+  const auto find = [&groups](int v) { return groups.find(v); };
   for (auto e : sm.edges())
-    if (constrained[e]) {
-      const int a = static_cast<int>(sm.vertex(e, 0).idx()), b = static_cast<int>(sm.vertex(e, 1).idx());
-      parent[find(a)] = find(b);
-    }
-  std::vector<double> length(parent.size(), 0.0);
+    if (constrained[e]) groups.unite(static_cast<int>(sm.vertex(e, 0).idx()), static_cast<int>(sm.vertex(e, 1).idx()));
+  std::vector<double> length(groups.parent.size(), 0.0);
   auto edge_length = [&](SurfaceMesh::Edge_index e) {
     return std::sqrt(CGAL::squared_distance(sm.point(sm.vertex(e, 0)), sm.point(sm.vertex(e, 1))));
   };
@@ -49,7 +47,7 @@ void drop_short_features(const SurfaceMesh& sm, SurfaceMesh::Property_map<Surfac
 // deformation gradient is ill-conditioned and a tiny vertex motion reads as a huge stretch.
 constexpr double kCapAngleDeg = 160.0;
 constexpr double kNeedleRatio = 4.0;
-double cap_cosine() { return std::cos(kCapAngleDeg * 3.14159265358979323846 / 180.0); }
+double cap_cosine() { return std::cos(kCapAngleDeg * std::numbers::pi / 180.0); }
 
 bool is_badly_shaped(SurfaceMesh::Face_index f, const SurfaceMesh& sm) {
   return PMP::is_cap_triangle_face(f, sm, cap_cosine()) != SurfaceMesh::null_halfedge() ||

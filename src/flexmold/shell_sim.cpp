@@ -30,6 +30,7 @@
 #include "core/operators.h"
 #include "core/sparse.h"
 #include "core/spatial.h"
+#include "core/union_find.h"
 
 namespace fabkit::flexmold {
 namespace {
@@ -470,12 +471,8 @@ void ExtractionSimulator::Impl::build_patch(const std::vector<int>& patch_faces,
     used[f] = 1;
   }
   // Corner c = 3·i + k of patch face i; corners of the same object vertex in one fan share a root.
-  std::vector<int> parent(3 * nf);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int c) {
-    while (parent[c] != c) c = parent[c] = parent[parent[c]];
-    return c;
-  };
+  UnionFind corners(3 * nf);
+  const auto find = [&corners](int c) { return corners.find(c); };
   std::vector<char> on_cut(obj.num_vertices(), 0);
   std::vector<std::uint64_t> cut_keys;
   const auto key = [](int a, int b) {
@@ -511,8 +508,8 @@ void ExtractionSimulator::Impl::build_patch(const std::vector<int>& patch_faces,
       while (end < half.size() && half[end].key == half[j].key) ++end;
       const bool cut = std::binary_search(cut_keys.begin(), cut_keys.end(), half[j].key);
       if (end - j == 2 && !cut) {
-        parent[find(half[j].lo)] = find(half[j + 1].lo);
-        parent[find(half[j].hi)] = find(half[j + 1].hi);
+        corners.unite(half[j].lo, half[j + 1].lo);
+        corners.unite(half[j].hi, half[j + 1].hi);
       }
       if (end - j == 2 && cut) {
         on_cut[static_cast<int>(half[j].key >> 32)] = 1;
@@ -529,7 +526,7 @@ void ExtractionSimulator::Impl::build_patch(const std::vector<int>& patch_faces,
     if (first_corner[v] < 0)
       first_corner[v] = c;
     else
-      parent[find(c)] = find(first_corner[v]);
+      corners.unite(c, first_corner[v]);
   }
   std::vector<int> local(3 * nf, -1);  // per corner root
   for (int i = 0; i < nf; ++i) {
@@ -618,20 +615,15 @@ namespace {
 // appearance.
 std::vector<int> connected_parts(const Mesh& mesh, int& count) {
   const int n = mesh.num_vertices();
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  UnionFind groups(n);
   for (const Tri& t : mesh.faces) {
-    parent[find(t[1])] = find(t[0]);
-    parent[find(t[2])] = find(t[0]);
+    groups.unite(t[1], t[0]);
+    groups.unite(t[2], t[0]);
   }
   std::vector<int> id_of_root(n, -1), part(n);
   count = 0;
   for (int i = 0; i < n; ++i) {
-    int& id = id_of_root[find(i)];
+    int& id = id_of_root[groups.find(i)];
     if (id < 0) id = count++;
     part[i] = id;
   }

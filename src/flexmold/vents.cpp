@@ -13,19 +13,9 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/union_find.h"
 
 namespace fabkit::flexmold {
-namespace {
-
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i) {
-    parent[i] = parent[parent[i]];
-    i = parent[i];
-  }
-  return i;
-}
-
-}  // namespace
 
 HeightAnalysis::HeightAnalysis(const Mesh& mesh) : mesh_(mesh) {
   const int n = mesh.num_vertices();
@@ -64,34 +54,33 @@ std::vector<HeightMaximum> HeightAnalysis::maxima(const Vec3& up) const {
   for (int v = 0; v < n; ++v) h[v] = u.dot(mesh_.positions[v]);
 
   // Plateaus: vertices joined by edges of equal height (a box's top face is one maximum).
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
+  UnionFind plateaus(n);
   for (int v = 0; v < n; ++v)
     for (int k = offsets_[v]; k < offsets_[v + 1]; ++k) {
       const int w = neighbors_[k];
-      if (w > v && std::abs(h[w] - h[v]) <= tie_) parent[find_root(parent, v)] = find_root(parent, w);
+      if (w > v && std::abs(h[w] - h[v]) <= tie_) plateaus.unite(v, w);
     }
   std::vector<char> is_max(n, 1);
   for (int v = 0; v < n; ++v) {
     if (offsets_[v] == offsets_[v + 1]) {
-      is_max[find_root(parent, v)] = 0;  // unreferenced vertex
+      is_max[plateaus.find(v)] = 0;  // unreferenced vertex
       continue;
     }
     for (int k = offsets_[v]; k < offsets_[v + 1]; ++k)
-      if (h[neighbors_[k]] > h[v] + tie_) is_max[find_root(parent, v)] = 0;
+      if (h[neighbors_[k]] > h[v] + tie_) is_max[plateaus.find(v)] = 0;
   }
   // Only ceilings trap the cast's air: where the object lies below the maximum (outward normal
   // up). The top of an overhang's underside (object above, outward normal down) is a maximum of
   // the space outside the object, filled by the mold, not by resin.
   std::vector<double> lift(n, 0.0);
   for (int v = 0; v < n; ++v)
-    if (is_max[find_root(parent, v)]) lift[find_root(parent, v)] += u.dot(normal_[v]);
+    if (is_max[plateaus.find(v)]) lift[plateaus.find(v)] += u.dot(normal_[v]);
   for (int v = 0; v < n; ++v)
-    if (find_root(parent, v) == v && lift[v] <= 0) is_max[v] = 0;
+    if (plateaus.find(v) == v && lift[v] <= 0) is_max[v] = 0;
   std::vector<int> index_of_root(n, -1);
   std::vector<HeightMaximum> result;
   for (int v = 0; v < n; ++v) {
-    const int r = find_root(parent, v);
+    const int r = plateaus.find(v);
     if (!is_max[r]) continue;
     if (index_of_root[r] < 0) {
       index_of_root[r] = static_cast<int>(result.size());

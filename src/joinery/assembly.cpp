@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
+#include "core/union_find.h"
 #include "joinery/slice_graph.h"
 
 namespace fabkit::joinery {
@@ -78,7 +80,7 @@ InsertionPlan plan_insertions(Structure& s, const std::vector<int>& order, doubl
       const size_t straight = 2;
       for (double deg : {15.0, -15.0, 30.0, -30.0})
         for (size_t c = 0; c < straight; ++c) {
-          const double t = deg * 3.14159265358979323846 / 180.0;
+          const double t = deg * std::numbers::pi / 180.0;
           candidates.push_back(std::cos(t) * candidates[c] + std::sin(t) * n.cross(candidates[c]));
         }
     }
@@ -287,15 +289,11 @@ InsertionPlan plan_insertions_reordering(Structure& structure, std::vector<int>&
 namespace {
 
 int components(const Structure& s) {
-  std::vector<int> parent(s.slices.size());
-  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
-  const auto find = [&parent](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Joint& j : s.joints) parent[find(j.a)] = find(j.b);
+  const int n = static_cast<int>(s.slices.size());
+  UnionFind groups(n);
+  for (const Joint& j : s.joints) groups.unite(j.a, j.b);
   int count = 0;
-  for (size_t i = 0; i < parent.size(); ++i) count += find(static_cast<int>(i)) == static_cast<int>(i);
+  for (int i = 0; i < n; ++i) count += groups.find(i) == i;
   return count;
 }
 

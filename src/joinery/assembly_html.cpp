@@ -40,25 +40,6 @@ std::string hex(const std::array<float, 3>& color, double white = 0.0, double sh
 
 bool finite(const Vec3& p) { return p.allFinite(); }
 
-// Area centroid of a polygon set (holes negative); the vertex mean if the area vanishes.
-Vec2 area_centroid(const Polygons2& polys) {
-  Vec2 sum = Vec2::Zero(), mean = Vec2::Zero();
-  double area2 = 0.0;
-  size_t n = 0;
-  for (const Polygon2& ring : polys)
-    for (size_t e = 0; e < ring.size(); ++e) {
-      const Vec2& a = ring[e];
-      const Vec2& b = ring[(e + 1) % ring.size()];
-      const double w = a.x() * b.y() - b.x() * a.y();
-      area2 += w;
-      sum += w * (a + b);
-      mean += a;
-      ++n;
-    }
-  if (std::abs(area2) > 1e-12) return sum / (3.0 * area2);
-  return n ? Vec2(mean / double(n)) : Vec2::Zero();
-}
-
 // One piece, projected (mm, screen y up).
 struct ProjectedPiece {
   std::vector<std::vector<Vec2>> rings;

@@ -1,5 +1,5 @@
-// Assembly guide of the mesh-joinery pipeline (thesis §3.6; issue "assembly.html or per-step pictures
-// a person can follow"): one self-contained HTML page (no scripts, no external files) with a picture
+// Assembly guide of the mesh-joinery pipeline (thesis §3.6), pictures a person can follow step by
+// step: one self-contained HTML page (no scripts, no external files) with a picture
 // and a line of text per assembly step and a last picture of the finished structure.
 //
 // Pictures are inline SVG: an orthographic projection of the flat pieces (planar polygons with

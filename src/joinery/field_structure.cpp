@@ -3,17 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <numeric>
 
 #include "core/error.h"
 #include "core/spatial.h"
+#include "core/union_find.h"
 #include "joinery/isoperimetric.h"
 
 namespace fabkit::joinery {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Carves out of `region` every point closer than λ to the segment (thesis §3.5.3, Split(s, ℓ)).
 void carve(Slice& slice, const Vec3& a, const Vec3& b, double lambda) {
@@ -151,13 +152,9 @@ HValue h_of(const Structure& s, const std::vector<Polygon2>& curves, const std::
 // non-empty pieces were emptied.
 int keep_largest_group(Structure& s) {
   const int n = static_cast<int>(s.slices.size());
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto find = [&parent](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Joint& j : s.joints) parent[find(j.a)] = find(j.b);
+  UnionFind groups(n);
+  for (const Joint& j : s.joints) groups.unite(j.a, j.b);
+  const auto find = [&groups](int x) { return groups.find(x); };
   std::vector<double> size(n, 0.0);
   for (int i = 0; i < n; ++i) size[find(i)] += std::abs(signed_area(s.slices[i].region));
   const int main = n ? static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin()) : 0;
@@ -207,7 +204,7 @@ void count_fits(const std::vector<double>& divergence, int& fits, int& over45) {
   fits = over45 = 0;
   for (double d : divergence) {
     fits += d <= 1e-9;
-    over45 += d > kPi / 4 + 1e-12;
+    over45 += d > std::numbers::pi / 4 + 1e-12;
   }
 }
 

@@ -4,6 +4,7 @@
 // greedy removal guided by the isoperimetric number of the intersection graph.
 #pragma once
 
+#include <numbers>
 #include <vector>
 
 #include "joinery/sampling.h"
@@ -21,14 +22,14 @@ struct FieldStructureOptions {
   std::vector<int> splits;     //!< trace indices to split once more (thesis §3.7 user edit)
   //! Pieces with divergence above this are split (§3.5.6) when a split brings every resulting
   //! piece below it and keeps the structure connected.
-  double split_divergence_rad = 3.14159265358979323846 / 4;
+  double split_divergence_rad = std::numbers::pi / 4;
   //! Then pieces with any divergence are split into perfect fits while the isoperimetric number
   //! of the intersection graph stays at least this fraction of its value before (0: never).
   double perfect_fit_min_h_ratio = 0.5;
   //! Width of the cut that separates a ribbon between two of its joints (mm; 0: τ).
   double cut_gap_mm = 0.0;
   //! Crossings of planes meeting at less than this are split away instead of jointed (0: none).
-  double min_joint_angle_rad = 35.0 * 3.14159265358979323846 / 180;
+  double min_joint_angle_rad = 35.0 * std::numbers::pi / 180;
 };
 
 struct FieldStructure {

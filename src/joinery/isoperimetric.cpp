@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <random>
 #include <string>
@@ -342,12 +343,11 @@ IsoperimetricResult isoperimetric_number(int n, const std::vector<std::array<int
   std::vector<Eigen::VectorXd> directions;
   for (int i = 0; i < k; ++i) directions.push_back(V.col(i));
   constexpr int kAngles = 16;  // over [0, π): θ and θ + π give the same sweep
-  constexpr double kPi = 3.14159265358979323846;
   for (int i = 0; i < k; ++i)
     for (int j = i + 1; j < k; ++j)
       for (int a = 1; a < kAngles; ++a)
         if (2 * a != kAngles)
-          directions.push_back(std::cos(kPi * a / kAngles) * V.col(i) + std::sin(kPi * a / kAngles) * V.col(j));
+          directions.push_back(std::cos(std::numbers::pi * a / kAngles) * V.col(i) + std::sin(std::numbers::pi * a / kAngles) * V.col(j));
   Cut best;
   std::vector<char> in, best_in;
   auto consider = [&](std::vector<char>& candidate) {

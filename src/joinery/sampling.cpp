@@ -1,6 +1,7 @@
 #include "joinery/sampling.h"
 
 #include <algorithm>
+#include <numbers>
 #include <set>
 #include <cmath>
 #include <unordered_map>
@@ -11,7 +12,6 @@ namespace fabkit::joinery {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double point_segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
   const Vec3 ab = b - a;
@@ -144,7 +144,7 @@ Sampling sample_traces(const Mesh& mesh, const Topology& topology, const std::ve
   std::vector<std::set<int>> adjacency(1);  // placed traces that cross
   used[0] = 1;
   place(std::move(candidates[0]), {});
-  const double fit = kPi / 2 - options.delta_rad;
+  const double fit = std::numbers::pi / 2 - options.delta_rad;
   for (bool added = true; added && static_cast<int>(s.traces.size()) < options.max_slices;) {
     added = false;
     for (size_t c = 0; c < candidates.size() && static_cast<int>(s.traces.size()) < options.max_slices; ++c) {

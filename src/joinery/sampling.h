@@ -7,6 +7,7 @@
 // first; each pass adds every candidate that is valid at its turn, until a pass adds none.
 #pragma once
 
+#include <numbers>
 #include <vector>
 
 #include "core/geodesic.h"
@@ -16,7 +17,7 @@ namespace fabkit::joinery {
 
 struct SamplingOptions {
   double radius_mm = 20.0;                         //!< r of the distribution constraints
-  double delta_rad = 10.0 * 3.14159265358979 / 180;  //!< perfect-fit tolerance δ
+  double delta_rad = 10.0 * std::numbers::pi / 180;  //!< perfect-fit tolerance δ
   TraceOptions trace;                              //!< tracing of the candidates
   int face_stride = 1;                             //!< candidates from every k-th face
   int max_slices = 400;

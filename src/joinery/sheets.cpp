@@ -1,81 +1,23 @@
 #include "joinery/sheets.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <numbers>
 #include <optional>
-#include <sstream>
 
 #include "core/error.h"
-#include "core/output.h"
 #include "joinery/svg_text.h"
 
 namespace fabkit::joinery {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kFitToleranceMm = 1e-9;  // a part exactly as wide as the usable sheet still fits
 constexpr double kRasterArcToleranceMm = 0.01;
 constexpr double kAutoGridDivisions = 1500;  // automatic raster: longest sheet side / this
 
 std::string num(double v, int digits = 4) { return format_fixed(v, digits); }
-
-Vec2 rotated(const Vec2& p, double c, double s) { return Vec2(c * p.x() - s * p.y(), s * p.x() + c * p.y()); }
-
-double cross(const Vec2& o, const Vec2& a, const Vec2& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-// Counter-clockwise convex hull (Andrew's monotone chain), collinear points dropped.
-std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
-  std::sort(pts.begin(), pts.end(),
-            [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  if (pts.size() < 3) return pts;
-  std::vector<Vec2> hull(2 * pts.size());
-  size_t k = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i - 1]) <= 0) --k;
-    hull[k++] = pts[i - 1];
-  }
-  hull.resize(k - 1);
-  return hull;
-}
-
-// Rotation in [0, π/2) that makes the hull's minimum-area bounding rectangle axis-aligned: that
-// rectangle has a side on a hull edge (Freeman & Shapira 1975), so trying each edge is exact.
-double min_area_rect_angle(const std::vector<Vec2>& hull) {
-  double best_area = INFINITY, best_angle = 0.0;
-  for (size_t e = 0; e < hull.size(); ++e) {
-    const Vec2 d = hull[(e + 1) % hull.size()] - hull[e];
-    if (d.squaredNorm() == 0.0) continue;
-    const double angle = -std::atan2(d.y(), d.x());
-    const double c = std::cos(angle), s = std::sin(angle);
-    Vec2 lo = Vec2::Constant(INFINITY), hi = Vec2::Constant(-INFINITY);
-    for (const Vec2& p : hull) {
-      const Vec2 q = rotated(p, c, s);
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-    const double area = (hi - lo).prod();
-    if (area < best_area * (1 - 1e-12)) {
-      best_area = area;
-      best_angle = angle;
-    }
-  }
-  double a = std::fmod(best_angle, kPi / 2);
-  if (a < 0) a += kPi / 2;
-  if (kPi / 2 - a < 1e-9) a = 0.0;
-  return a;
-}
 
 // --- raster ---------------------------------------------------------------------------------
 // A part is packed as the set of raster cells whose centres lie in its outline grown by
@@ -250,24 +192,6 @@ std::optional<Spot> lowest_spot(const SheetGrid& grid, const Orientation& o, dou
   return std::nullopt;
 }
 
-void check_options(const SheetOptions& o) {
-  const auto positive = [](double v, const char* what) {
-    if (!std::isfinite(v) || v <= 0.0)
-      throw InputError(std::string("sheet options: ") + what + " " + num(v) + " mm must be positive");
-  };
-  const auto non_negative = [](double v, const char* what) {
-    if (!std::isfinite(v) || v < 0.0)
-      throw InputError(std::string("sheet options: ") + what + " " + num(v) + " mm must be >= 0");
-  };
-  positive(o.width_mm, "width");
-  positive(o.height_mm, "height");
-  non_negative(o.spacing_mm, "spacing");
-  non_negative(o.margin_mm, "margin");
-  non_negative(o.grid_mm, "grid");
-  if (o.width_mm <= 2 * o.margin_mm || o.height_mm <= 2 * o.margin_mm)
-    throw InputError("sheet options: the " + num(o.width_mm) + " x " + num(o.height_mm) +
-                     " mm sheet has no room inside the " + num(o.margin_mm) + " mm margin");
-}
 
 struct PartShape {
   double area = 0.0;       // net area (holes subtracted)
@@ -291,9 +215,9 @@ PartShape part_shape(const Part& part, const SheetOptions& options, double cell,
   std::vector<double> angles = {0.0};
   if (options.rotate) {
     const double mar = min_area_rect_angle(hull);
-    angles = {0.0, kPi / 2, kPi, 3 * kPi / 2};
+    angles = {0.0, std::numbers::pi / 2, std::numbers::pi, 3 * std::numbers::pi / 2};
     if (mar > 1e-9)
-      for (int k = 0; k < 4; ++k) angles.push_back(mar + k * kPi / 2);
+      for (int k = 0; k < 4; ++k) angles.push_back(mar + k * std::numbers::pi / 2);
   }
   const double usable_w = options.width_mm - 2 * options.margin_mm;
   const double usable_h = options.height_mm - 2 * options.margin_mm;
@@ -334,6 +258,25 @@ PartShape part_shape(const Part& part, const SheetOptions& options, double cell,
 
 }  // namespace
 
+void check_sheet_options(const SheetOptions& o) {
+  const auto positive = [](double v, const char* what) {
+    if (!std::isfinite(v) || v <= 0.0)
+      throw InputError(std::string("sheet options: ") + what + " " + num(v) + " mm must be positive");
+  };
+  const auto non_negative = [](double v, const char* what) {
+    if (!std::isfinite(v) || v < 0.0)
+      throw InputError(std::string("sheet options: ") + what + " " + num(v) + " mm must be >= 0");
+  };
+  positive(o.width_mm, "width");
+  positive(o.height_mm, "height");
+  non_negative(o.spacing_mm, "spacing");
+  non_negative(o.margin_mm, "margin");
+  non_negative(o.grid_mm, "grid");
+  if (o.width_mm <= 2 * o.margin_mm || o.height_mm <= 2 * o.margin_mm)
+    throw InputError("sheet options: the " + num(o.width_mm) + " x " + num(o.height_mm) +
+                     " mm sheet has no room inside the " + num(o.margin_mm) + " mm margin");
+}
+
 Polygons2 kerf_compensate(const Polygons2& cut, double kerf_mm) {
   if (!std::isfinite(kerf_mm) || kerf_mm < 0.0)
     throw InputError("kerf_compensate: kerf " + num(kerf_mm) + " mm must be >= 0");
@@ -343,7 +286,7 @@ Polygons2 kerf_compensate(const Polygons2& cut, double kerf_mm) {
 }
 
 Packing pack_parts(const std::vector<Part>& parts, const SheetOptions& options) {
-  check_options(options);
+  check_sheet_options(options);
   const double usable_w = options.width_mm - 2 * options.margin_mm;
   const double usable_h = options.height_mm - 2 * options.margin_mm;
   const double cell = options.grid_mm > 0.0
@@ -418,116 +361,6 @@ Packing pack_parts(const std::vector<Part>& parts, const SheetOptions& options) 
   return packing;
 }
 
-namespace {
-
-// Non-zero winding number of `p` in `polys` (holes are clockwise, so they count −1).
-bool inside(const Polygons2& polys, const Vec2& p) {
-  int winding = 0;
-  for (const Polygon2& ring : polys)
-    for (size_t e = 0; e < ring.size(); ++e) {
-      const Vec2& a = ring[e];
-      const Vec2& b = ring[(e + 1) % ring.size()];
-      if (a.y() <= p.y()) {
-        if (b.y() > p.y() && cross(a, b, p) > 0) ++winding;
-      } else if (b.y() <= p.y() && cross(a, b, p) < 0) {
-        --winding;
-      }
-    }
-  return winding != 0;
-}
-
-Vec2 area_centroid(const Polygons2& polys) {
-  Vec2 sum = Vec2::Zero();
-  double area2 = 0.0;
-  for (const Polygon2& ring : polys)
-    for (size_t e = 0; e < ring.size(); ++e) {
-      const Vec2& a = ring[e];
-      const Vec2& b = ring[(e + 1) % ring.size()];
-      const double w = a.x() * b.y() - b.x() * a.y();
-      area2 += w;
-      sum += w * (a + b);
-    }
-  return sum / (3.0 * area2);
-}
-
-// Lower-left corner (in the frame turned by −angle, where the text runs along +x) of the w × h
-// box nearest to the centroid that lies inside `material`, if any.
-std::optional<Vec2> label_spot(const Polygons2& material, double angle, double w, double h, double step) {
-  const double c = std::cos(-angle), s = std::sin(-angle);
-  Polygons2 turned = material;
-  Vec2 lo = Vec2::Constant(INFINITY), hi = Vec2::Constant(-INFINITY);
-  for (Polygon2& ring : turned)
-    for (Vec2& p : ring) {
-      p = rotated(p, c, s);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  if (hi.x() - lo.x() < w || hi.y() - lo.y() < h) return std::nullopt;
-  const Vec2 centre = area_centroid(turned);
-  std::vector<Vec2> corners;  // candidate lower-left corners, nearest centre first
-  for (double y = lo.y(); y + h <= hi.y(); y += step)
-    for (double x = lo.x(); x + w <= hi.x(); x += step) corners.emplace_back(x, y);
-  const auto dist = [&](const Vec2& p) { return (p + Vec2(0.5 * w, 0.5 * h) - centre).squaredNorm(); };
-  std::stable_sort(corners.begin(), corners.end(),
-                   [&](const Vec2& a, const Vec2& b) { return dist(a) < dist(b); });
-  for (const Vec2& p : corners) {
-    const Polygon2 box = {p, p + Vec2(w, 0), p + Vec2(w, h), p + Vec2(0, h)};
-    // Cheap rejection first; the exact test is that nothing of the box lies outside the material.
-    bool corners_in = inside(turned, p + Vec2(0.5 * w, 0.5 * h));
-    for (const Vec2& q : box) corners_in = corners_in && inside(turned, q);
-    if (!corners_in) continue;
-    if (std::abs(signed_area(polygon_difference({box}, turned))) <= 1e-9 * w * h) return p;
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
-bool add_label(Part& part, std::string_view text, const LabelOptions& options) {
-  if (!std::isfinite(options.height_mm) || !std::isfinite(options.min_height_mm) ||
-      options.min_height_mm <= 0 || options.min_height_mm > options.height_mm)
-    throw InputError("add_label: need 0 < min_height_mm <= height_mm");
-  if (!std::isfinite(options.clearance_mm) || options.clearance_mm < 0)
-    throw InputError("add_label: clearance_mm must be >= 0");
-  text_extent(text, options.height_mm);  // validates the characters
-  if (text.empty() || signed_area(part.cut) <= 0.0) return false;
-  std::vector<Vec2> points;
-  for (const Polygon2& ring : part.cut) points.insert(points.end(), ring.begin(), ring.end());
-  const std::vector<Vec2> hull = convex_hull(points);
-  // Text directions in the part frame: along the long side of the minimum-area rectangle, across
-  // it, then plain x when that differs.
-  const double mar = min_area_rect_angle(hull);
-  Vec2 lo = Vec2::Constant(INFINITY), hi = Vec2::Constant(-INFINITY);
-  for (const Vec2& p : hull) {
-    const Vec2 q = rotated(p, std::cos(mar), std::sin(mar));
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
-  }
-  const double along = (hi.x() - lo.x() >= hi.y() - lo.y()) ? -mar : -mar + kPi / 2;
-  std::vector<double> angles = {along, along + kPi / 2};
-  if (mar > 1e-9) angles.push_back(0.0);
-  for (double& a : angles) a = std::remainder(a, 2 * kPi);
-  const double clear = options.clearance_mm;
-  std::vector<double> heights;
-  for (double h = options.height_mm; h > options.min_height_mm * (1 + 1e-9); h *= 0.8) heights.push_back(h);
-  heights.push_back(options.min_height_mm);
-  for (double h : heights) {
-    const Vec2 e = text_extent(text, h);
-    for (double angle : angles) {
-      // Keep the text readable: a direction pointing left (or straight down) is turned round.
-      if (std::cos(angle) < -1e-9 || (std::cos(angle) <= 1e-9 && std::sin(angle) < 0))
-        angle = std::remainder(angle + kPi, 2 * kPi);
-      const std::optional<Vec2> spot =
-          label_spot(part.cut, angle, e.x() + 2 * clear, e.y() + 2 * clear, 0.5 * h);
-      if (!spot) continue;
-      const Vec2 origin = rotated(*spot + Vec2(clear, clear), std::cos(angle), std::sin(angle));
-      for (Polyline2& line : stroke_text(text, h, origin, angle)) part.engrave.push_back(std::move(line));
-      return true;
-    }
-  }
-  return false;
-}
-
 Vec2 to_sheet(const Placement& placement, const Vec2& p) {
   return rotated(p, std::cos(placement.angle_rad), std::sin(placement.angle_rad)) + placement.offset;
 }
@@ -537,168 +370,6 @@ Polygons2 placed_cut(const Part& part, const Placement& placement) {
   for (Polygon2& ring : out)
     for (Vec2& p : ring) p = to_sheet(placement, p);
   return out;
-}
-
-namespace {
-
-// What one sheet shows, in sheet coordinates (y up).
-struct SheetDrawing {
-  std::vector<Polygon2> cuts;  // closed rings, smallest first
-  std::vector<Polyline2> engraves;
-};
-
-SheetDrawing sheet_drawing(const std::vector<Part>& parts, const Packing& packing, int sheet) {
-  if (sheet < 0 || sheet >= packing.sheets)
-    throw InputError("sheet " + std::to_string(sheet) + " does not exist (packing has " +
-                     std::to_string(packing.sheets) + " sheets, numbered from 0)");
-  SheetDrawing d;
-  for (const Placement& pl : packing.placements) {
-    if (pl.part < 0 || pl.part >= int(parts.size()))
-      throw InputError("placement of part " + std::to_string(pl.part) + ": no such part (" +
-                       std::to_string(parts.size()) + " parts)");
-    if (pl.sheet != sheet) continue;
-    const Part& part = parts[pl.part];
-    for (const Polygon2& ring : placed_cut(part, pl))
-      if (ring.size() >= 3) d.cuts.push_back(ring);
-    for (const Polyline2& line : part.engrave) {
-      if (line.size() < 2) continue;
-      Polyline2 placed;
-      placed.reserve(line.size());
-      for (const Vec2& p : line) placed.push_back(to_sheet(pl, p));
-      d.engraves.push_back(std::move(placed));
-    }
-  }
-  // A ring inside another has the smaller area, so cutting by increasing area cuts holes before
-  // their outline and parts nested in a hole before the hole: nothing drops out before it is cut.
-  std::stable_sort(d.cuts.begin(), d.cuts.end(), [](const Polygon2& a, const Polygon2& b) {
-    return std::abs(signed_area(a)) < std::abs(signed_area(b));
-  });
-  return d;
-}
-
-void write_text_file(const std::string& path, const std::string& text) {
-  OutputFile file(path);  // throws InputError("PATH: cannot write output (...)") for a bad folder
-  {
-    std::ofstream out(file.temp_path(), std::ios::binary);
-    out << text;
-    out.close();
-    if (!out) throw InputError(path + ": cannot write");
-  }
-  file.commit();
-}
-
-}  // namespace
-
-void write_sheet_svg(const std::string& path, const std::vector<Part>& parts, const Packing& packing,
-                     int sheet, const SheetOptions& options) {
-  check_options(options);
-  const SheetDrawing d = sheet_drawing(parts, packing, sheet);
-  const double h = options.height_mm;
-  // SVG's y runs down: y' = H − y keeps the drawing unmirrored, without a transform attribute
-  // (some laser software ignores or misreads transforms).
-  const auto point = [h](const Vec2& p) { return num(p.x()) + "," + num(h - p.y()); };
-  const auto path_data = [&](const std::vector<Vec2>& pts, bool closed) {
-    std::string s = "M" + point(pts[0]);
-    for (size_t k = 1; k < pts.size(); ++k) s += (k == 1 ? " L" : " ") + point(pts[k]);
-    if (closed) s += " Z";
-    return s;
-  };
-  std::ostringstream out;
-  const std::string w_mm = num(options.width_mm), h_mm = num(options.height_mm);
-  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << w_mm << "mm\" height=\""
-      << h_mm << "mm\" viewBox=\"0 0 " << w_mm << " " << h_mm << "\">\n"
-      << "<title>fabkit sheet " << sheet + 1 << " of " << packing.sheets << "</title>\n"
-      << "<!-- units: mm. red #ff0000 = cut, blue #0000ff = engrave; grey group 'sheet' = sheet outline, "
-         "for viewing only: do not cut -->\n";
-  out << "<g id=\"engrave\" fill=\"none\" stroke=\"#0000ff\" stroke-width=\"0.1\">\n";
-  for (const Polyline2& line : d.engraves) out << "<path d=\"" << path_data(line, false) << "\"/>\n";
-  out << "</g>\n<g id=\"cut\" fill=\"none\" stroke=\"#ff0000\" stroke-width=\"0.1\">\n";
-  for (const Polygon2& ring : d.cuts) out << "<path d=\"" << path_data(ring, true) << "\"/>\n";
-  out << "</g>\n";
-  if (options.sheet_border)
-    out << "<g id=\"sheet\" fill=\"none\" stroke=\"#808080\" stroke-width=\"0.1\">\n<rect x=\"0\" y=\"0\" "
-           "width=\""
-        << w_mm << "\" height=\"" << h_mm << "\"/>\n</g>\n";
-  out << "</svg>\n";
-  write_text_file(path, out.str());
-}
-
-void write_sheet_dxf(const std::string& path, const std::vector<Part>& parts, const Packing& packing,
-                     int sheet, const SheetOptions& options) {
-  check_options(options);
-  const SheetDrawing d = sheet_drawing(parts, packing, sheet);
-  std::ostringstream out;
-  // DXF is a list of (group code, value) lines.
-  const auto g = [&out](int code, const std::string& value) { out << code << "\n" << value << "\n"; };
-  const auto polyline = [&](const std::vector<Vec2>& pts, const char* layer, bool closed) {
-    g(0, "POLYLINE");
-    g(8, layer);
-    g(66, "1");  // vertices follow
-    g(10, "0");
-    g(20, "0");
-    g(30, "0");
-    g(70, closed ? "1" : "0");
-    for (const Vec2& p : pts) {
-      g(0, "VERTEX");
-      g(8, layer);
-      g(10, num(p.x()));
-      g(20, num(p.y()));
-      g(30, "0");
-    }
-    g(0, "SEQEND");
-    g(8, layer);
-  };
-  const auto layer = [&](const char* name, int colour) {
-    g(0, "LAYER");
-    g(2, name);
-    g(70, "0");
-    g(62, std::to_string(colour));
-    g(6, "CONTINUOUS");
-  };
-  g(0, "SECTION");
-  g(2, "HEADER");
-  g(9, "$ACADVER");
-  g(1, "AC1009");
-  g(9, "$INSUNITS");
-  g(70, "4");  // millimetres
-  g(9, "$EXTMIN");
-  g(10, "0");
-  g(20, "0");
-  g(30, "0");
-  g(9, "$EXTMAX");
-  g(10, num(options.width_mm));
-  g(20, num(options.height_mm));
-  g(30, "0");
-  g(0, "ENDSEC");
-  g(0, "SECTION");
-  g(2, "TABLES");
-  g(0, "TABLE");
-  g(2, "LTYPE");
-  g(70, "1");
-  g(0, "LTYPE");
-  g(2, "CONTINUOUS");
-  g(70, "0");
-  g(3, "Solid line");
-  g(72, "65");
-  g(73, "0");
-  g(40, "0");
-  g(0, "ENDTAB");
-  g(0, "TABLE");
-  g(2, "LAYER");
-  g(70, "2");
-  layer("CUT", 1);
-  layer("ENGRAVE", 5);
-  g(0, "ENDTAB");
-  g(0, "ENDSEC");
-  g(0, "SECTION");
-  g(2, "ENTITIES");
-  // Engraving first, as in the SVG: it must happen while the part is still held by the sheet.
-  for (const Polyline2& line : d.engraves) polyline(line, "ENGRAVE", false);
-  for (const Polygon2& ring : d.cuts) polyline(ring, "CUT", true);
-  g(0, "ENDSEC");
-  g(0, "EOF");
-  write_text_file(path, out.str());
 }
 
 }  // namespace fabkit::joinery

@@ -1,6 +1,6 @@
-// Laser-cut output of the mesh-joinery pipeline (thesis chapter 3, issue 4): flat parts with holes
-// and slits are kerf-compensated, labelled with single-stroke text (joinery/stroke_font.h), packed
-// onto as few rectangular sheets as possible and written as one SVG and one DXF per sheet.
+// Laser-cut output of the mesh-joinery pipeline (thesis chapter 3): flat parts with holes and
+// slits are kerf-compensated and packed onto as few rectangular sheets as possible; their labels
+// are in joinery/sheet_labels.h, the SVG and DXF files in joinery/sheet_files.h.
 //
 // Frames: a part lives in its own frame (mm, y up, polygon2 conventions: outer rings CCW, holes
 // CW). A sheet is [0, width_mm] × [0, height_mm] with y up; a placement maps a part point p to
@@ -9,7 +9,6 @@
 #pragma once
 
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "core/polygon2.h"
@@ -34,21 +33,6 @@ struct Part {
 //! (the beam alone already cuts it wider than nominal). kerf_mm = 0 returns the outlines cleaned.
 //! Throws InputError for a negative or non-finite kerf_mm and for the polygon2 range errors.
 Polygons2 kerf_compensate(const Polygons2& cut, double kerf_mm);
-
-//! Label placement for add_label (mm).
-struct LabelOptions {
-  double height_mm = 5;      //!< preferred cap height
-  double min_height_mm = 2;  //!< smallest cap height tried (heights go down by 0.8× per step)
-  double clearance_mm = 1;   //!< least distance from the text box to any cut outline
-};
-
-//! Engraves `text` (stroke_font.h characters) on `part`: appends its strokes to part.engrave at the
-//! largest cap height in [min_height_mm, height_mm] whose text box, grown by clearance_mm, lies in
-//! the material (not in a hole or slit), running along the part's minimum-area-rectangle long
-//! side, else across it, else along x; at the candidate nearest the material's centroid (candidates
-//! every half height). Returns false and leaves the part unchanged if no height fits. Call it on
-//! the nominal outline, before kerf_compensate. Throws InputError for bad text or options.
-bool add_label(Part& part, std::string_view text, const LabelOptions& options = {});
 
 //! Sheet size and packing rules (mm).
 struct SheetOptions {
@@ -81,6 +65,10 @@ struct Packing {
   double usage = 0;                   //!< total part area (holes subtracted) / (sheets × sheet area)
 };
 
+//! Throws InputError for a sheet size or spacing that is not positive, a negative margin, or a
+//! sheet with no room inside its margin.
+void check_sheet_options(const SheetOptions& options);
+
 //! Packs every part onto as few sheets as possible: parts go largest first (convex-hull area),
 //! each onto the first sheet where it fits, at the orientation and raster position that keeps its
 //! top edge lowest (then leftmost). Overlap is tested on a conservative raster of the real outlines
@@ -95,21 +83,5 @@ Packing pack_parts(const std::vector<Part>& parts, const SheetOptions& options);
 Vec2 to_sheet(const Placement& placement, const Vec2& p);
 //! The part's cut outlines placed on its sheet (orientation kept: rotations preserve it).
 Polygons2 placed_cut(const Part& part, const Placement& placement);
-
-//! Writes sheet `sheet` (0-based) as SVG in real millimetres (width="600mm" height="400mm"
-//! viewBox="0 0 600 400"), y flipped so the drawing is not mirrored, no fills, hairline strokes of
-//! 0.1 mm: <g id="engrave"> blue #0000ff first, then <g id="cut"> red #ff0000 with each closed
-//! ring as a path, smallest ring first (holes and nested parts are cut before what contains them,
-//! so nothing moves before it is cut); then the optional <g id="sheet"> border (see SheetOptions).
-//! Written to a temporary file beside `path` and renamed into place. Throws InputError
-//! ("PATH: cannot write ...") if it cannot be written, and for a sheet or placement out of range.
-void write_sheet_svg(const std::string& path, const std::vector<Part>& parts, const Packing& packing,
-                     int sheet, const SheetOptions& options);
-
-//! The same sheet as ASCII DXF R12 in mm ($INSUNITS = 4): layer CUT (colour 1, red) with one
-//! closed POLYLINE per ring (same order as the SVG), layer ENGRAVE (colour 5, blue) with one open
-//! POLYLINE per engraved polyline. No sheet border. Same errors as write_sheet_svg.
-void write_sheet_dxf(const std::string& path, const std::vector<Part>& parts, const Packing& packing,
-                     int sheet, const SheetOptions& options);
 
 }  // namespace fabkit::joinery

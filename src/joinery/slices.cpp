@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/error.h"
 #include "core/slicing.h"
@@ -11,7 +12,6 @@ namespace fabkit::joinery {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 bool point_in_ring(const Polygon2& ring, const Vec2& p) {
   bool inside = false;
@@ -164,7 +164,7 @@ std::vector<Joint> slice_joints(const Slice& a, const Slice& b, double min_lengt
 }
 
 double slit_width(double angle_rad, double thickness_mm) {
-  return (std::abs(std::tan(kPi / 2 - angle_rad)) + 1.0) * thickness_mm;
+  return (std::abs(std::tan(std::numbers::pi / 2 - angle_rad)) + 1.0) * thickness_mm;
 }
 
 Polygon2 slit_rectangle(const Slice& slice, const Joint& joint, double thickness_mm, double overshoot_mm) {

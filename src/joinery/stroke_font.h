@@ -1,4 +1,4 @@
-// Single-stroke vector font for laser-engraved part labels (thesis chapter 3, issue 4): each
+// Single-stroke vector font for laser-engraved part labels (thesis chapter 3): each
 // character is a few open polylines that the beam follows once, so a label costs one pass instead
 // of the outline-and-fill of an ordinary font. Glyphs are drawn on a 4 × 6 grid (cap height 6) by
 // hand for this project; only the characters part labels need are included.

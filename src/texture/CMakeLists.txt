@@ -10,7 +10,11 @@ add_library(fabkit_texture STATIC
   tet_homogenize.cpp
   cell_mesh.cpp
   cubic_homogenize.cpp
+  cell_source.cpp
+  enumerate_pipeline.cpp
+  tile_pipeline.cpp
+  homogenize_pipeline.cpp
 )
 target_include_directories(fabkit_texture PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_options
+target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_core_io fabkit_options
                                      PRIVATE nlohmann_json::nlohmann_json CHOLMOD::CHOLMOD)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <unordered_map>
 
@@ -15,7 +16,6 @@ namespace fabkit::texture {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return (b - a).cross(c - a).dot(d - a) / 6.0;
@@ -199,7 +199,7 @@ double tet_dihedral_extremes(const Vec3* p, double& lo, double& hi) {
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
       const double c = std::clamp(-n[i].dot(n[j]), -1.0, 1.0);
-      const double a = std::acos(c) * 180.0 / kPi;
+      const double a = std::acos(c) * 180.0 / std::numbers::pi;
       lo = std::min(lo, a);
       hi = std::max(hi, a);
     }

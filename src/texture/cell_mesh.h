@@ -1,5 +1,5 @@
 // Inflation of a wire network into the solid of one period cell and its periodic tetrahedral
-// mesh (thesis §5.4 "FEM implementation"; issue 3 §4–5).
+// mesh (thesis §5.4 "FEM implementation").
 //
 // Geometry. Every bar is the convex hull of the two spheres at its ends (a "round cone"), with
 // radius thickness/2 at each end; nodes are the union of the bars meeting there. This is the

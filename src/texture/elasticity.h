@@ -2,7 +2,7 @@
 // compliance matrices, Lamé/engineering constants, the cubic anisotropy measure of eq. 5.2,
 // Voigt/Reuss/Hill moduli and the Hashin–Shtrikman upper bounds for a porous material.
 //
-// Voigt convention used everywhere in fabkit (issue 3 §5):
+// Voigt convention used everywhere in fabkit:
 //   order xx, yy, zz, yz, zx, xy, with ENGINEERING shear strains γ_yz = 2ε_yz etc., so that
 //   σ = C ε is a plain matrix product, the strain energy density is ½ εᵀ C ε, and
 //   C44 = C_yzyz (the tensor component), which is the shear modulus G of an isotropic material.

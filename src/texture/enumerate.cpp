@@ -85,7 +85,7 @@ void Enumerator::precompute() {
   std::array<IVec3, kNumBaseNodes> base;
   for (int n = 0; n < kNumBaseNodes; ++n) base[n] = (nodes[n].position * kScale).array().round().cast<int>();
 
-  // The isometries of the block: O_h followed by the 27 translations (issue 3, filter 2).
+  // The isometries of the block: O_h followed by the 27 translations (filter 2, "no two members related by a symmetry").
   std::vector<std::pair<CubeSymmetry, IVec3>> isometries;
   for (const CubeSymmetry& g : cube_symmetries())
     for (int i = -1; i <= 1; ++i)
@@ -119,7 +119,7 @@ void Enumerator::precompute() {
       const int u = id_of(g * base[e[0]] + t), v = id_of(g * base[e[1]] + t);
       edges.emplace_back(std::min(u, v), std::max(u, v));
     }
-    // Edges merged by endpoint positions (issue 3, filters 4–5).
+    // Edges merged by endpoint positions (filters 4–5).
     std::sort(edges.begin(), edges.end());
     edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
 

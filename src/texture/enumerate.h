@@ -1,5 +1,5 @@
 // Enumeration of pattern topologies (thesis §5.3 "Ground class of patterns", with the exact
-// definitions of the authors' released enumerator, issue 3 §2), interface families (§5.3
+// definitions of the thesis authors' released enumerator), interface families (§5.3
 // "Tileability", Fig. 5.11) and printability at the default node positions (Fig. 5.12).
 //
 // Candidates: every set of 1..max_edges of the 105 pairs of base nodes (symmetry.h), in the
@@ -16,7 +16,7 @@
 //                           whose edges are merged by endpoint positions;
 //   "max valence"           no node of the closed cell has valence > max_valence.
 // Every survivor is kept: the base tetrahedron is a fundamental domain, so topologies related
-// only by a half-period translation stay distinct (issue 3).
+// only by a half-period translation stay distinct (as in the authors' enumerator: 1 205 topologies).
 #pragma once
 
 #include <cstdint>

@@ -152,45 +152,6 @@ Vec3 orbit_representative(const Vec3& p, bool periodic) {
   return Vec3(c[0], c[1], c[2]);
 }
 
-PointIndex::PointIndex(double tol) : tol_(tol), cell_(4.0 * tol) {
-  FABKIT_ASSERT(tol > 0.0, "PointIndex needs a positive tolerance");
-}
-
-size_t PointIndex::KeyHash::operator()(const Key& k) const {
-  size_t h = 1469598103934665603ull;
-  for (long long v : k) h = (h ^ static_cast<size_t>(v)) * 1099511628211ull;
-  return h;
-}
-
-PointIndex::Key PointIndex::key_of(const Vec3& p) const {
-  return {static_cast<long long>(std::floor(p.x() / cell_)),
-          static_cast<long long>(std::floor(p.y() / cell_)),
-          static_cast<long long>(std::floor(p.z() / cell_))};
-}
-
-int PointIndex::find(const Vec3& p) const {
-  // Only the cells that the box p ± tol overlaps (usually one: the cell is 4·tol wide).
-  const Key lo = key_of(p - Vec3::Constant(tol_)), hi = key_of(p + Vec3::Constant(tol_));
-  int best = -1;
-  for (long long i = lo[0]; i <= hi[0]; ++i)
-    for (long long j = lo[1]; j <= hi[1]; ++j)
-      for (long long k = lo[2]; k <= hi[2]; ++k) {
-        auto it = buckets_.find({i, j, k});
-        if (it == buckets_.end()) continue;
-        for (int id : it->second)
-          if ((points_[id] - p).cwiseAbs().maxCoeff() <= tol_ && (best < 0 || id < best)) best = id;
-      }
-  return best;
-}
-
-int PointIndex::insert(const Vec3& p) {
-  const int found = find(p);
-  if (found >= 0) return found;
-  points_.push_back(p);
-  buckets_[key_of(p)].push_back(size() - 1);
-  return size() - 1;
-}
-
 std::vector<int> point_orbits(const std::vector<Vec3>& points, bool periodic, double tol) {
   // The base tetrahedron is a strict fundamental domain, so two points share an orbit exactly
   // when their representatives coincide.

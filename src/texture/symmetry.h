@@ -1,7 +1,7 @@
 // The cube's point group O_h, the base tetrahedron (its fundamental domain) and the 15 candidate
 // nodes on it (thesis §5.3 "Ground class of patterns", Fig. 5.8).
 //
-// Conventions (issue 3, shared by every texture module):
+// Conventions (shared by every texture module):
 // - The period cell is [−1, 1]³ in "cell units"; a cell of size s mm maps by x_mm = x·s/2.
 // - The base tetrahedron is 1 ≥ x ≥ y ≥ z ≥ 0 with corners v0 = (0,0,0) (cell centre),
 //   v1 = (1,0,0) (face centre), v2 = (1,1,0) (edge midpoint), v3 = (1,1,1) (cell corner).
@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/point_index.h"
 
 namespace fabkit::texture {
 
@@ -79,30 +80,6 @@ bool in_base_tetrahedron(const Vec3& p, double tol = 1e-9);
 //! The representative of p's orbit in the base tetrahedron: sort(|p|) descending. With
 //! `periodic`, coordinates are first wrapped into (−1, 1] (translations by the period 2).
 Vec3 orbit_representative(const Vec3& p, bool periodic = false);
-
-//! Merges points closer than a tolerance: the id of a point is that of the first point added
-//! within `tol` (max-norm) of it. A spatial hash, so adding n points costs O(n).
-class PointIndex {
- public:
-  explicit PointIndex(double tol = 1e-9);
-  //! Id of p, adding it if new.
-  int insert(const Vec3& p);
-  //! Id of a point within tol of p, or −1.
-  int find(const Vec3& p) const;
-  const std::vector<Vec3>& points() const { return points_; }
-  int size() const { return static_cast<int>(points_.size()); }
-
- private:
-  using Key = std::array<long long, 3>;
-  struct KeyHash {
-    size_t operator()(const Key& k) const;
-  };
-  Key key_of(const Vec3& p) const;
-  double tol_;
-  double cell_;
-  std::vector<Vec3> points_;
-  std::unordered_map<Key, std::vector<int>, KeyHash> buckets_;
-};
 
 //! Orbit ids (0, 1, … in order of first appearance) of points under O_h, plus translations by
 //! the period when `periodic`. Points closer than `tol` are one point.

@@ -60,7 +60,7 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
 
 //! The same C^H for a cell mesh that is exactly symmetric under the 48 elements of O_h about the
 //! cell centre (every mesh of cell_mesh.h), at a fraction of the cost ("symmetry and periodic
-//! reduction", issue 3 §7). C^H of such a cell is cubic, so C11, C12 and C44 determine it; the
+//! reduction"). C^H of such a cell is cubic, so C11, C12 and C44 determine it; the
 //! cell problems of the unit strains ε_xx and γ_yz have mirror-symmetric solutions, so each is
 //! solved on the octant x, y, z ≥ centre alone with the mirror conditions on its six faces
 //! (the mirror planes through the centre and, by periodicity, the cell faces):

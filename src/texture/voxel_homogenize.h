@@ -1,5 +1,5 @@
 // Periodic homogenization on a regular voxel grid: the independent cross-check of the tetrahedral
-// homogenizer (issue 3 §5), in the formulation of Andreassen & Andreasen 2014 ("How to determine
+// homogenizer, in the formulation of Andreassen & Andreasen 2014 ("How to determine
 // composite material properties using numerical homogenization", Comput. Mater. Sci. 83) and of
 // Dong, Tang & Zhao 2019 ("A 149 line homogenization code for three-dimensional cellular
 // materials written in MATLAB", J. Eng. Mater. Technol. 141).

@@ -1,5 +1,5 @@
 // The `.wire` format of existing microstructure tools: a whole period cell as an OBJ-style line
-// set (thesis §5.3; issue 3 §1).
+// set (thesis §5.3).
 //
 //   # comment                 ignored, as are blank lines and OBJ "o" / "g" lines
 //   v x y z                   a node

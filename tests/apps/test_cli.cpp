@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "glb_reader.h"
 #include "testing.h"
 
 namespace fabkit {
@@ -180,6 +182,12 @@ TEST(Cli, RepairWritesAFolderWithAReport) {
   const auto report = nlohmann::json::parse(slurp(d + "/head/report.json"));
   EXPECT_EQ(report["results"]["after"]["watertight"], true);
   EXPECT_EQ(report["command"], "repair");
+  // The preview, read by tinygltf: the repaired mesh, every face of it.
+  const testing::Glb glb = testing::read_glb(d + "/head/preview.glb");
+  ASSERT_TRUE(glb.loaded) << glb.error;
+  ASSERT_EQ(glb.nodes.size(), 1u);
+  EXPECT_EQ(glb.nodes[0].name, "repaired");
+  EXPECT_EQ(glb.nodes[0].triangles, report["results"]["after"]["faces"].get<int>());
   const RunResult again = run("info " + d + "/head/repaired.off --json");
   ASSERT_EQ(again.code, 0);
   EXPECT_EQ(nlohmann::json::parse(again.out)["watertight"], true);
@@ -206,7 +214,7 @@ TEST(Cli, TextureEnumerateReportsEveryStage) {
   const auto report = nlohmann::json::parse(slurp(d + "/enum/report.json"));
   const auto& stages = report["results"]["stats"]["stages"];
   ASSERT_EQ(stages.size(), 5u);
-  const int expected[] = {155245, 17049, 16743, 9931, 1205};  // issue 3: the authors' enumerator
+  const int expected[] = {155245, 17049, 16743, 9931, 1205};  // the thesis authors' enumerator
   for (int i = 0; i < 5; ++i) EXPECT_EQ(stages[i]["count"], expected[i]) << stages[i]["filter"];
   EXPECT_FALSE(fs::exists(d + "/enum/wires"));
   EXPECT_EQ(run("texture enumerate -q -o /nonexistent-folder/x").code, 2);
@@ -291,6 +299,10 @@ TEST(Cli, TextureTileWritesAClosedPrintableBlock) {
     EXPECT_GT(fs::file_size(d + "/tile/" + f), 100u) << f;
   EXPECT_EQ(slurp(d + "/tile/tile.3mf").substr(0, 2), "PK");  // a zip container
   const auto report = nlohmann::json::parse(slurp(d + "/tile/report.json"));
+  const testing::Glb glb = testing::read_glb(d + "/tile/preview.glb");
+  ASSERT_TRUE(glb.loaded) << glb.error;
+  ASSERT_NE(glb.node("tile"), nullptr);
+  EXPECT_EQ(glb.node("tile")->triangles, report["results"]["stats"]["surface"]["faces"].get<int>());
   EXPECT_EQ(report["command"], "texture tile");
   std::vector<std::string> stages;
   for (const auto& s : report["stages"]) stages.push_back(s["name"]);
@@ -397,7 +409,12 @@ void expect_texture_rejected(const std::string& args, const std::string& expect_
   expect_refused("texture " + args, 2, expect_in_message);
 }
 
-TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
+// A valid cell that cannot be printed under the constraints: no feasible result, exit 3.
+void expect_texture_unprintable(const std::string& args, const std::string& expect_in_message) {
+  expect_refused("texture " + args, 3, expect_in_message);
+}
+
+TEST(Cli, TextureBadInputsExitWithCode2AndUnprintableCellsWith3) {
   const std::string d = testing::temp_dir();
   const std::string cross = pattern_path("cross.json");
   for (const std::string cmd : {"tile", "homogenize"}) {
@@ -407,17 +424,17 @@ TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
     expect_texture_rejected(c + pattern_path("too_thick.json"),
                             "too_thick.json: V1.thickness_mm = 3 is outside");
     // 1 mm bars at 5 mm are 0.2 mm bars at 1 mm, below the 0.3 mm d_min.
-    expect_texture_rejected(c + cross + " --cell-size 1mm", "cross.json: node orbit V0: thickness 0.2 mm");
-    expect_texture_rejected(c + cross + " --d-min 1.5mm", "below d_min 1.5 mm");
+    expect_texture_unprintable(c + cross + " --cell-size 1mm", "cross.json: node orbit V0: thickness 0.2 mm");
+    expect_texture_unprintable(c + cross + " --d-min 1.5mm", "below d_min 1.5 mm");
     // Plus signs on the cell faces that do not reach the edges: one piece per face pair.
-    expect_texture_rejected(c + pattern_path("disconnected.json") + " --resolution 12",
+    expect_texture_unprintable(c + pattern_path("disconnected.json") + " --resolution 12",
                             "disconnected.json: geometry is disconnected: the material is 3 separate pieces");
     // A star around each cell centre that never reaches the neighbours: one piece per cell.
-    expect_texture_rejected(c + pattern_path("floating.json") + " --resolution 12",
+    expect_texture_unprintable(c + pattern_path("floating.json") + " --resolution 12",
                             "floating.json: geometry is disconnected: the material of neighbouring cells does not "
                             "connect (floating pieces)");
     // Thick bars close the cell faces around the empty centre.
-    expect_texture_rejected(c + pattern_path("closed_cage.json") + " --resolution 12",
+    expect_texture_unprintable(c + pattern_path("closed_cage.json") + " --resolution 12",
                             "closed_cage.json: encloses 1 void(s)");
     expect_texture_rejected(c + pattern_path("self_intersecting.json"),
                             "self_intersecting.json: edges V0-V2 and V1-E1 intersect");
@@ -430,7 +447,7 @@ TEST(Cli, TextureBadInputsExitWithCode2AndNoOutput) {
   expect_texture_rejected("tile " + d + "/noedges.wire", "noedges.wire: no edges");
   expect_texture_rejected("homogenize " + d + "/noedges.wire", "noedges.wire: no edges");
   write_file(d + "/cross.wire", kCrossWire);
-  expect_texture_rejected("tile " + d + "/cross.wire --thickness 0.2mm",
+  expect_texture_unprintable("tile " + d + "/cross.wire --thickness 0.2mm",
                           "cross.wire: every node orbit: thickness 0.2 mm");
   for (const std::string cells : {"3x0x1", "abc", "3x3", "51x1x1", "3x3x1x", "-1x2x2"})
     expect_texture_rejected("tile " + cross + " --cells " + cells, "--cells: expected AxBxC");
@@ -480,7 +497,22 @@ TEST(Cli, JoineryWaffleOnHandWritesSheetsAssemblyAndPreview) {
     for (const auto& onto : step["plugs_onto"]) EXPECT_LT(onto.get<int>(), step["step"].get<int>());
   }
   EXPECT_EQ(mates, 2 * stats["joints"].get<int>());
-  EXPECT_TRUE(fs::exists(out + "/structure.glb"));
+  // structure.glb, read by tinygltf: the input (hand, clean, so as read) and each piece's outline
+  // on both faces of its plate (two strips per ring, at least one ring per piece).
+  const testing::Glb glb = testing::read_glb(out + "/structure.glb");
+  ASSERT_TRUE(glb.loaded) << glb.error;
+  const RunResult info = run("info --json --no-self-intersections " + testing::model_path("hand"));
+  ASSERT_EQ(info.code, 0) << info.err;
+  ASSERT_NE(glb.node("input"), nullptr);
+  EXPECT_EQ(glb.node("input")->triangles, nlohmann::json::parse(info.out)["faces"].get<int>());
+  int outlines = 0;
+  for (const testing::GlbNode& n : glb.nodes) {
+    if (n.name == "input") continue;
+    ++outlines;
+    EXPECT_GE(n.line_strips, 2) << n.name;
+    EXPECT_EQ(n.line_strips % 2, 0) << n.name;
+  }
+  EXPECT_EQ(outlines, stats["pieces"].get<int>());
 }
 
 TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
@@ -507,7 +539,7 @@ TEST(Cli, JoineryFieldOnHandGivesAnAcyclicConnectedAssembly) {
     for (const auto& onto : step["plugs_onto"]) EXPECT_LT(onto.get<int>(), k);
   }
   EXPECT_EQ(previous, stats["pieces"].get<int>());
-  // Targets of the issue on hand at defaults (thesis Table 3.1 reaches 82/123 and 0 over 45°).
+  // Targets on hand at defaults (set from thesis Table 3.1, which reaches 82/123 and 0 over 45°).
   const double pieces = stats["pieces"].get<double>();
   EXPECT_GE(stats["perfect_fits_after"].get<int>(), 0.6 * pieces);
   EXPECT_LE(stats["divergence_over_45_after"].get<int>(), 0.03 * pieces);
@@ -692,23 +724,30 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
   const std::string sphere = testing::model_path("sphere");
   const double max_stretch = 1.5, thickness_mm = 2.5;
   // 6 initial patches: ~11 s in Release on a loaded 2-core machine (8 patches: ~18 s).
+  const auto started = std::chrono::steady_clock::now();
   const RunResult r = run("flexmold " + sphere +
                           " --resolution 20 --patch-count 6 --max-stretch 1.5 --thickness 2.5mm -o " + out);
+  const double wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("wrote"), std::string::npos) << r.err;
   for (const char* f : {"mold.stl", "mold.3mf", "cuts.obj", "preview.glb", "report.json"})
     ASSERT_TRUE(fs::exists(out + "/" + f)) << f;
   EXPECT_EQ(slurp(out + "/mold.3mf").substr(0, 2), "PK");  // a zip container
-  EXPECT_EQ(slurp(out + "/preview.glb").substr(0, 4), "glTF");
 
   const auto report = nlohmann::json::parse(slurp(out + "/report.json"));
   EXPECT_EQ(report["command"], "flexmold");
   std::vector<std::string> stages;
+  double stage_seconds = 0.0;
   for (const auto& s : report["stages"]) {
     stages.push_back(s["name"]);
-    EXPECT_GE(s["seconds"].get<double>(), 0.0) << s;
+    stage_seconds += s["seconds"].get<double>();
   }
   EXPECT_EQ(stages, (std::vector<std::string>{"read", "validate", "patches", "cuts", "mold", "write"}));
+  // The stages run one after the other inside the run, which this test timed from outside.
+  const double total_seconds = report["total_seconds"].get<double>();
+  EXPECT_LE(stage_seconds, total_seconds + 1e-6);
+  EXPECT_GT(stage_seconds, 0.5 * total_seconds);
+  EXPECT_LE(total_seconds, wall_seconds);
   const auto& stats = report["results"]["stats"];
   for (const char* key :
        {"initial_patches", "merged_patches", "final_pieces", "cut_length_mm", "cut_length_over_diagonal",
@@ -717,9 +756,14 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
     ASSERT_TRUE(stats.contains(key) && stats[key].is_number()) << key << " in " << stats;
   EXPECT_EQ(stats["initial_patches"].get<int>(), 6);
   EXPECT_LE(stats["merged_patches"].get<int>(), stats["initial_patches"].get<int>());
-  EXPECT_GE(stats["final_pieces"].get<int>(), 1);
-  EXPECT_GE(stats["max_stretch"].get<double>(), 1.0);
+  EXPECT_EQ(stats["final_pieces"].get<int>(), 1);  // a sphere comes off in one piece (thesis Fig. 4.21)
+  // Peeling stretches the shell; the last row of the cut history is the final layout.
+  EXPECT_GT(stats["max_stretch"].get<double>(), 1.0 + 1e-6);
   EXPECT_LE(stats["max_stretch"].get<double>(), max_stretch);
+  const auto& history = report["results"]["cut_history"];
+  ASSERT_FALSE(history.empty());
+  EXPECT_EQ(history.back()["max_stretch"].get<double>(), stats["max_stretch"].get<double>());
+  EXPECT_EQ(history.back()["removals"].get<int>(), stats["removals"].get<int>());
   EXPECT_GE(stats["air_vents"].get<int>(), 1);  // the pour hole at least
   EXPECT_GE(stats["simulations"].get<int>(), stats["initial_patches"].get<int>());
   // The attempts' own counts add up to the total; the kept attempt is one of them.
@@ -728,7 +772,7 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
   for (const auto& a : report["results"]["patch_attempts"]) attempt_sims += a["simulations"].get<int>();
   EXPECT_EQ(attempt_sims, stats["simulations_all_attempts"].get<int>());
   EXPECT_GE(attempt_sims, stats["simulations"].get<int>());
-  EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);  // the issue's bound
+  EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);  // the cavity wall within 0.05 mm of the object
   // A closed sphere cannot be peeled off without a cut.
   const double cut_mm = stats["cut_length_mm"].get<double>();
   EXPECT_GT(cut_mm, 0.0);
@@ -754,6 +798,19 @@ TEST(Cli, FlexmoldOnASphereWritesAClosedMoldAndACompleteReport) {
   // The polylines are projected from the simulation mesh onto the object: the same length, up to
   // that projection.
   EXPECT_NEAR(obj_mm, cut_mm, 0.02 * cut_mm);
+
+  // preview.glb, read by tinygltf: the simulation mesh by piece and by stretch, every face
+  // coloured, and one strip per cut polyline of cuts.obj.
+  const testing::Glb glb = testing::read_glb(out + "/preview.glb");
+  ASSERT_TRUE(glb.loaded) << glb.error;
+  const int sim_faces = report["results"]["simulation_mesh"]["faces"].get<int>();
+  for (const char* name : {"pieces", "max stretch"}) {
+    ASSERT_NE(glb.node(name), nullptr) << name;
+    EXPECT_EQ(glb.node(name)->triangles, sim_faces) << name;
+    EXPECT_TRUE(glb.node(name)->has_colors) << name;
+  }
+  ASSERT_NE(glb.node("cuts"), nullptr);
+  EXPECT_EQ(glb.node("cuts")->line_strips, polylines);
 }
 
 // With 4 initial patches the rounded boolean once held pairs of distinct vertices at one position

@@ -34,7 +34,7 @@ int shell(const std::string& command, const std::string& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-bool have_prusa_slicer() { return std::system("command -v prusa-slicer >/dev/null 2>&1") == 0; }
+bool have_prusa_slicer() { return testing::have_program("prusa-slicer"); }
 
 int count_extrusions(const std::string& gcode) {
   // "G1 X.. Y.. E.." lines: moves that extrude.
@@ -65,7 +65,7 @@ void expect_prusa_slicer_prints(const std::string& stl, const std::string& d) {
 }
 
 void slice_pattern(const std::string& pattern, const std::string& options) {
-  if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed (apt-get install prusa-slicer)";
+  FABKIT_REQUIRE_TOOL(have_prusa_slicer(), "prusa-slicer (Debian prusa-slicer)");
   const std::string d = testing::temp_dir();
   const std::string tile = std::string(FABKIT_BINARY) + " texture tile -q " +
                            std::string(FABKIT_TEST_DATA_DIR) + "/patterns/" + pattern + " " + options +
@@ -85,7 +85,7 @@ TEST(Slicer, PrusaSlicerSlicesAFinelyMeshedBlock) {
 }
 
 TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfHand) {
-  if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed (apt-get install prusa-slicer)";
+  FABKIT_REQUIRE_TOOL(have_prusa_slicer(), "prusa-slicer (Debian prusa-slicer)");
   const std::string d = testing::temp_dir();
   // Defaults (~50 s on the 2-core machine): one piece (measured, from VSA), so one part for the slicer.
   const std::string flexmold = std::string(FABKIT_BINARY) + " flexmold -q " + testing::model_path("hand") +
@@ -98,7 +98,7 @@ TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfHand) {
   expect_prusa_slicer_prints(d + "/mold/mold.stl", d);
 }
 
-// The issue's scan target at the defaults (about 45 s plus slicing): bunny00 in one piece with at
+// The scan target at the defaults (BENCHMARKS.md FlexMolds: ≤ 3 vents, ≤ 3 min) (about 45 s plus slicing): bunny00 in one piece with at
 // most 3 vents, under the stretch limit; its mold slices.
 TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfBunny00) {
   const std::string d = testing::temp_dir();
@@ -110,7 +110,7 @@ TEST(Slicer, PrusaSlicerSlicesTheFlexmoldOfBunny00) {
   EXPECT_LE(stats["air_vents"].get<int>(), 3);
   EXPECT_LE(stats["max_stretch"].get<double>(), 1.5);
   EXPECT_LE(stats["inner_surface_hausdorff_mm"].get<double>(), 0.05);
-  if (!have_prusa_slicer()) GTEST_SKIP() << "prusa-slicer is not installed (apt-get install prusa-slicer)";
+  FABKIT_REQUIRE_TOOL(have_prusa_slicer(), "prusa-slicer (Debian prusa-slicer)");
   expect_prusa_slicer_prints(d + "/mold/mold.stl", d);
 }
 
@@ -155,7 +155,7 @@ TEST(FlexmoldShapes, ThesisArmadilloAndDragonComeOffInOnePiece) {
 }
 
 // Not yet: the torus-like knot1 ends in 3 pieces at the defaults, refinement included (every
-// remaining removal goes above --max-stretch 1.5 in simulation). Kept as the target (issue 5).
+// remaining removal goes above --max-stretch 1.5 in simulation). Kept as the target.
 TEST(FlexmoldShapes, DISABLED_KnotComesOffInOnePiece) { expect_one_piece("knot1"); }
 
 // bunny00 at the defaults (about 20 s): every insertion slides free, no piece falls apart on the

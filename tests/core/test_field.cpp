@@ -20,7 +20,6 @@
 namespace fabkit {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 int euler_characteristic(const Mesh& mesh) {
   const Topology topo = build_topology(mesh);
@@ -36,20 +35,10 @@ int index_sum_quarters(const std::vector<Singularity>& s) {
 // Angle between two tangent directions modulo the quarter turn of a cross, in [0, π/4].
 double cross_angle(const Vec3& a, const Vec3& b) {
   const double t = std::atan2(a.cross(b).norm(), a.dot(b));  // [0, π]
-  const double r = std::fmod(t, 0.5 * kPi);
-  return std::min(r, 0.5 * kPi - r);
+  const double r = std::fmod(t, 0.5 * std::numbers::pi);
+  return std::min(r, 0.5 * std::numbers::pi - r);
 }
 
-// Loads a libcgal-demo model, or skips while the mesh readers are still placeholders.
-bool try_load(const std::string& name, Mesh& mesh) {
-  try {
-    mesh = testing::load_model(name);
-    return true;
-  } catch (const InternalError& e) {
-    if (std::string(e.what()).find("not yet implemented") != std::string::npos) return false;
-    throw;
-  }
-}
 
 // A flat n x n grid in the z = 0 plane, interior vertices jittered in the plane by up to
 // `amount` (in grid steps) so that it is irregular.
@@ -175,8 +164,7 @@ TEST(CrossField, PoincareHopfSmoothestFieldWithoutAlignment) {
 
 TEST(CrossField, PoincareHopfModels) {
   for (const auto& [name, chi] : {std::pair<std::string, int>{"knot1", 0}, {"eight", -2}}) {
-    Mesh m;
-    if (!try_load(name, m)) GTEST_SKIP() << "read_mesh not implemented yet";
+    const Mesh m = testing::load_model(name);
     SCOPED_TRACE(name);
     expect_poincare_hopf(m, chi);
   }
@@ -197,7 +185,7 @@ TEST(CrossField, CylinderFollowsAxisAndCircumference) {
       if (capped && (c.z() < 0.15 * height || c.z() > 0.85 * height)) continue;
       worst = std::max(worst, cross_angle(field.directions[f], Vec3::UnitZ()));
     }
-    EXPECT_LT(worst, 5.0 * kPi / 180.0);
+    EXPECT_LT(worst, 5.0 * std::numbers::pi / 180.0);
   }
 }
 
@@ -221,8 +209,7 @@ void expect_rotates_with_mesh(const Mesh& m) {
 TEST(CrossField, RotatesWithTheMesh) {
   expect_rotates_with_mesh(shapes::torus(2.0, 0.7, 40, 20));
   expect_rotates_with_mesh(shapes::genus_slab(2, 2));
-  Mesh knot;
-  if (try_load("knot1", knot)) expect_rotates_with_mesh(knot);
+  expect_rotates_with_mesh(testing::load_model("knot1"));
 }
 
 TEST(CrossField, UnitTangentDirections) {

@@ -17,7 +17,6 @@
 namespace fabkit {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 Mesh scaled(Mesh mesh, double s) {
   for (Vec3& p : mesh.positions) p *= s;
@@ -150,7 +149,7 @@ TEST_F(SphereGeodesic, MatchesGreatCircleDistanceWithinTwoPercent) {
     EXPECT_LE(err, 0.02) << "source " << source;
     std::printf("[ info     ] source %d: mean relative error %.4f\n", source, err);
     EXPECT_GE(d.minCoeff(), -0.01);
-    EXPECT_NEAR(d.maxCoeff(), kPi, 0.05);
+    EXPECT_NEAR(d.maxCoeff(), std::numbers::pi, 0.05);
   }
 }
 
@@ -199,7 +198,7 @@ TEST(HeatGeodesic, OpenCylinderMatchesItsDevelopment) {
   const int n_around = 64, n_along = 20;
   const double radius = 1.0, height = 2.0;
   const Mesh mesh = shapes::cylinder(radius, height, n_around, n_along, false);
-  const double chord = 2.0 * radius * std::sin(kPi / n_around);
+  const double chord = 2.0 * radius * std::sin(std::numbers::pi / n_around);
   const double circumference = n_around * chord;
   HeatGeodesicSolver solver(mesh);
   for (int source : {0, 10 * n_around + 5}) {  // on the bottom rim, and mid-height
@@ -211,7 +210,7 @@ TEST(HeatGeodesic, OpenCylinderMatchesItsDevelopment) {
       const double dz = mesh.positions[v].z() - mesh.positions[source].z();
       exact[v] = std::hypot(dx, dz);
     }
-    EXPECT_LT(circumference, 2 * kPi * radius);
+    EXPECT_LT(circumference, 2 * std::numbers::pi * radius);
     const double err = mean_relative_error(d, exact, 3 * chord);
     EXPECT_LE(err, 0.02) << "source " << source;
     std::printf("[ info     ] cylinder source %d: mean relative error %.4f\n", source, err);

@@ -13,7 +13,6 @@
 namespace fabkit {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 Polygon2 square(double x0, double y0, double size) {
   return {{x0, y0}, {x0 + size, y0}, {x0 + size, y0 + size}, {x0, y0 + size}};
@@ -77,11 +76,11 @@ TEST(Polygon2, OffsetOfSquareMatchesClosedFormForEachJoin) {
   round.arc_tolerance_mm = 1e-3;
   const Polygons2 r = offset_polygons(sq, d, round);
   ASSERT_EQ(r.size(), 1u);
-  const double exact_round = a * a + 4 * a * d + kPi * d * d;
+  const double exact_round = a * a + 4 * a * d + std::numbers::pi * d * d;
   EXPECT_LE(signed_area(r), exact_round + 1e-9);
-  EXPECT_GE(signed_area(r), exact_round - round.arc_tolerance_mm * 2 * kPi * d - 1e-9);
+  EXPECT_GE(signed_area(r), exact_round - round.arc_tolerance_mm * 2 * std::numbers::pi * d - 1e-9);
   // The default tolerance (0.01 mm) obeys the same bound.
-  EXPECT_NEAR(signed_area(offset_polygons(sq, d)), exact_round, 0.01 * 2 * kPi * d);
+  EXPECT_NEAR(signed_area(offset_polygons(sq, d)), exact_round, 0.01 * 2 * std::numbers::pi * d);
   // Miter joins (limit 2 ≥ √2 keeps the corners sharp): a² + 4ad + 4d².
   const Polygons2 m = offset_polygons(sq, d, {.join = JoinType::kMiter, .miter_limit = 2.0});
   EXPECT_NEAR(signed_area(m), a * a + 4 * a * d + 4 * d * d, 1e-9);
@@ -106,7 +105,7 @@ TEST(Polygon2, RoundTripStaysWithinOneMicrometre) {
     Polygon2 poly;
     const Vec2 c(coord(rng) * 0.5, coord(rng) * 0.5);
     for (int k = 0; k < 32; ++k) {
-      const double t = 2 * kPi * k / 32;
+      const double t = 2 * std::numbers::pi * k / 32;
       poly.push_back(c + 0.4 * extent * Vec2(std::cos(t), std::sin(t)));
     }
     // simplify is a no-op on a simple CCW ring, so every output point is a rounded input point.

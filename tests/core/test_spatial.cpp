@@ -18,7 +18,6 @@
 namespace fabkit {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // How far the inscribed polyhedron can sit inside its sphere: R minus the smallest distance from
 // the centre to a face plane (all mesh points satisfy R − δ ≤ |x| ≤ R).
@@ -196,10 +195,10 @@ TEST(Slicing, SphereSectionIsOneCounterClockwiseCircle) {
     expect_well_formed(loop, point, n);
     const double r = std::sqrt(1.0 - offset * offset);
     // Inscribed, so slightly short of the circle: within 0.5 % at subdivision 5.
-    EXPECT_NEAR(polyline_length(loop), 2 * kPi * r, 0.005 * 2 * kPi * r);
-    EXPECT_LT(polyline_length(loop), 2 * kPi * r);
+    EXPECT_NEAR(polyline_length(loop), 2 * std::numbers::pi * r, 0.005 * 2 * std::numbers::pi * r);
+    EXPECT_LT(polyline_length(loop), 2 * std::numbers::pi * r);
     // Material on the left seen from +n: counter-clockwise, enclosing about π r².
-    EXPECT_NEAR(projected_area(loop, n), kPi * r * r, 0.01 * kPi * r * r);
+    EXPECT_NEAR(projected_area(loop, n), std::numbers::pi * r * r, 0.01 * std::numbers::pi * r * r);
     // Each segment lies in the face it names.
     for (std::size_t i = 0; i < loop.points.size(); ++i) {
       const int f = loop.faces[i];
@@ -225,7 +224,7 @@ TEST(Slicing, EquatorThroughVerticesOnThePlane) {
     return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
   });
   EXPECT_EQ(std::adjacent_find(pts.begin(), pts.end()), pts.end()) << "a point appears twice";
-  EXPECT_NEAR(polyline_length(loops[0]), 2 * kPi, 0.01 * 2 * kPi);
+  EXPECT_NEAR(polyline_length(loops[0]), 2 * std::numbers::pi, 0.01 * 2 * std::numbers::pi);
   EXPECT_GT(projected_area(loops[0], Vec3(0, 0, 1)), 0.0);
 }
 
@@ -239,8 +238,8 @@ TEST(Slicing, TorusThroughItsAxisGivesTwoCircles) {
     for (const Polyline3& loop : loops) {
       EXPECT_TRUE(loop.closed);
       expect_well_formed(loop, Vec3::Zero(), n);
-      EXPECT_NEAR(polyline_length(loop), 2 * kPi * minor, 0.01 * 2 * kPi * minor);
-      EXPECT_NEAR(projected_area(loop, n), kPi * minor * minor, 0.02 * kPi * minor * minor);
+      EXPECT_NEAR(polyline_length(loop), 2 * std::numbers::pi * minor, 0.01 * 2 * std::numbers::pi * minor);
+      EXPECT_NEAR(projected_area(loop, n), std::numbers::pi * minor * minor, 0.02 * std::numbers::pi * minor * minor);
     }
   }
   // A horizontal plane through the centre: an outer loop (CCW) and a hole (CW) seen from +z.

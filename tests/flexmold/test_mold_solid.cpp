@@ -25,7 +25,6 @@
 namespace fabkit::flexmold {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 void dump(const Mesh& mesh, const std::string& name) {
   if (!std::getenv("FABKIT_DUMP_MOLDS")) return;
@@ -68,7 +67,7 @@ void expect_inscribed_outer_volume(const MoldSolid& mold, const Mesh& object, do
   double r_in = r;
   for (int f = 0; f < object.num_faces(); ++f)
     r_in = std::min(r_in, std::abs(face_normal(object, f).dot(object.positions[object.faces[f][0]])));
-  auto ball = [](double radius) { return 4.0 / 3.0 * kPi * std::pow(radius, 3); };
+  auto ball = [](double radius) { return 4.0 / 3.0 * std::numbers::pi * std::pow(radius, 3); };
   double area = 0;
   for (int f = 0; f < mold.outer.num_faces(); ++f) area += face_area(mold.outer, f);
   const double big_r = r + t;
@@ -95,8 +94,8 @@ TEST(MoldSolid, SphereShellMatchesTheClosedForm) {
   expect_inscribed_outer_volume(mold, sphere, r, t);
   EXPECT_NEAR(mold.stats.mold_volume_ml * 1000, signed_volume(mold.outer) - signed_volume(sphere),
               1e-6 * signed_volume(mold.outer));
-  EXPECT_NEAR(mold.stats.cast_volume_ml * 1000, 4.0 / 3.0 * kPi * r * r * r,
-              0.01 * 4.0 / 3.0 * kPi * r * r * r);
+  EXPECT_NEAR(mold.stats.cast_volume_ml * 1000, 4.0 / 3.0 * std::numbers::pi * r * r * r,
+              0.01 * 4.0 / 3.0 * std::numbers::pi * r * r * r);
   // Inner surface: the stat and an independent check from the object's vertices.
   EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
   const SpatialIndex solid(mold.solid);
@@ -110,7 +109,7 @@ TEST(MoldSolid, BoxShellMatchesTheRoundedBoxVolume) {
   const MoldSolid mold = build_mold_solid(box, {}, no_vents());
   dump(mold.solid, "box");
   expect_clean_solid(mold.solid);
-  const double shell = 2 * t * 3 * a * a + kPi * t * t * 3 * a + 4.0 / 3.0 * kPi * t * t * t;
+  const double shell = 2 * t * 3 * a * a + std::numbers::pi * t * t * 3 * a + 4.0 / 3.0 * std::numbers::pi * t * t * t;
   EXPECT_NEAR(mold.stats.mold_volume_ml * 1000, shell, 0.01 * shell);
   // Outer vertices at distance t from the box (exact point–box distance).
   for (const Vec3& p : mold.outer.positions) {
@@ -156,7 +155,7 @@ TEST(MoldSolid, ACoarseCutStillFollowsTheSurface) {
   const double r = 8;
   const Mesh sphere = shapes::icosphere(5, r);
   auto on_meridian = [&](double lat_deg, double lateral_mm, double out_mm) {
-    const double lat = lat_deg * kPi / 180;
+    const double lat = lat_deg * std::numbers::pi / 180;
     const Vec3 p(std::cos(lat), 0, std::sin(lat));
     const Vec3 east(0, 1, 0);
     const Vec3 q = (r + out_mm) * p + lateral_mm * east;
@@ -191,7 +190,7 @@ TEST(MoldSolid, EquatorCutOpensTheShellAlongTheGap) {
   EXPECT_EQ(mesh_info(mold.solid).components, 2);
   const SpatialIndex solid(mold.solid);
   for (int k = 0; k < 16; ++k) {
-    const double phi = 2 * kPi * (k + 0.37) / 16;
+    const double phi = 2 * std::numbers::pi * (k + 0.37) / 16;
     const Vec3 dir(std::cos(phi), std::sin(phi), 0);
     // In the gap: just outside the cavity wall, half-way through and at the outer surface.
     EXPECT_FALSE(solid.contains((r + 0.05) * dir));
@@ -201,18 +200,18 @@ TEST(MoldSolid, EquatorCutOpensTheShellAlongTheGap) {
     const double lat = 0.4 / r;  // 0.4 mm above the equator on the cavity wall
     EXPECT_TRUE(solid.contains(
         (r + 0.05) * Vec3(std::cos(lat) * dir.x(), std::cos(lat) * dir.y(), std::sin(lat))));
-    const double far = 10 * kPi / 180;
+    const double far = 10 * std::numbers::pi / 180;
     EXPECT_TRUE(solid.contains((r + 0.5 * t) * Vec3(std::cos(far) * dir.x(),
                                                     std::cos(far) * dir.y(), std::sin(far))));
   }
   // The removed volume is the V ring through the shell: ∫ (gap + 2 s tan 15°)·2π(r + s) ds over
   // s ∈ [0, t] (the walls are planes through the equator's tangent, nearly radial).
-  const double tan_half = std::tan(15 * kPi / 180);
+  const double tan_half = std::tan(15 * std::numbers::pi / 180);
   double removed = 0;
   const int n = 1000;
   for (int i = 0; i < n; ++i) {
     const double s = (i + 0.5) * t / n;
-    removed += (0.3 + 2 * s * tan_half) * 2 * kPi * (r + s) * t / n;
+    removed += (0.3 + 2 * s * tan_half) * 2 * std::numbers::pi * (r + s) * t / n;
   }
   const MoldSolid uncut = build_mold_solid(sphere, {}, options);
   EXPECT_NEAR((uncut.stats.mold_volume_ml - mold.stats.mold_volume_ml) * 1000, removed,
@@ -255,11 +254,11 @@ TEST(MoldSolid, CutsMeetingEndToEndOnATorusStayClean) {
   const int nu = 64, nv = 32;
   const Mesh torus = shapes::torus(big, small, nu, nv);
   auto ring = [&](int i) {  // inner equator vertex i (v = π)
-    const double u = 2 * kPi * i / nu;
+    const double u = 2 * std::numbers::pi * i / nu;
     return Vec3((big - small) * std::cos(u), (big - small) * std::sin(u), 0);
   };
   auto tube = [&](int j) {  // tube circle at u = 0, v = π + 2π j / nv
-    const double v = kPi + 2 * kPi * j / nv;
+    const double v = std::numbers::pi + 2 * std::numbers::pi * j / nv;
     return Vec3(big + small * std::cos(v), 0, small * std::sin(v));
   };
   std::vector<Vec3> first, second, up;
@@ -272,13 +271,13 @@ TEST(MoldSolid, CutsMeetingEndToEndOnATorusStayClean) {
   const SpatialIndex solid(mold.solid);
   const double t = 2.5;
   for (int i : {3, 17, 31, 33, 47, 63}) {  // the gap is open all around the inner equator
-    const double u = 2 * kPi * (i + 0.5) / nu;
+    const double u = 2 * std::numbers::pi * (i + 0.5) / nu;
     EXPECT_FALSE(solid.contains((big - small - 0.5 * t) * Vec3(std::cos(u), std::sin(u), 0))) << i;
     const Vec3 beside = (big - small - 0.05) * Vec3(std::cos(u), std::sin(u), 0) + Vec3(0, 0, 0.5);
     EXPECT_TRUE(solid.contains(beside)) << i << ": wall beside the cut";
   }
   for (int j : {1, 4, 7}) {  // and up the tube
-    const double v = kPi + 2 * kPi * (j + 0.5) / nv;
+    const double v = std::numbers::pi + 2 * std::numbers::pi * (j + 0.5) / nv;
     EXPECT_FALSE(solid.contains(Vec3(big + (small + 0.5 * t) * std::cos(v), 0, (small + 0.5 * t) * std::sin(v)))) << j;
   }
   EXPECT_LE(mold.stats.inner_surface_hausdorff_mm, 0.05);
@@ -330,7 +329,7 @@ TEST(MoldSolid, SphereGetsOnePourHoleThatReachesTheCavity) {
 
 TEST(MoldSolid, TwoBumpsUpGetAVentAndThePourHole) {
   Mesh m = shapes::icosphere(4, 1.0);
-  const double s = std::sin(40 * kPi / 180), c = std::cos(40 * kPi / 180);
+  const double s = std::sin(40 * std::numbers::pi / 180), c = std::cos(40 * std::numbers::pi / 180);
   const Vec3 b1(s, 0, c), b2(-s, 0, c);
   for (Vec3& p : m.positions) {
     const Vec3 u = p.normalized();
@@ -376,7 +375,7 @@ TEST(MoldSolid, VentUnderARoofTiltsPastIt) {
       EXPECT_GT(ch.bottom.z(), 15);  // the block is the highest: the pour hole is on it
       continue;
     }
-    tilted = (ch.top - ch.bottom).normalized().z() < std::cos(10 * kPi / 180);
+    tilted = (ch.top - ch.bottom).normalized().z() < std::cos(10 * std::numbers::pi / 180);
   }
   EXPECT_TRUE(tilted);
   expect_channels_open(mold, object);
@@ -508,12 +507,7 @@ TEST(MoldSolid, BunnyTiming) {
 #ifdef __SANITIZE_ADDRESS__
   GTEST_SKIP() << "a timing run of ~20 s in Release; minutes under the sanitizers";
 #endif
-  Mesh bunny;
-  try {
-    bunny = fabkit::testing::load_model_scaled("bunny00", 100);
-  } catch (const InputError& e) {
-    GTEST_SKIP() << e.what();
-  }
+  const Mesh bunny = fabkit::testing::load_model_scaled("bunny00", 100);
   // A cut: the bunny's cross-section loops at mid height.
   const BBox box = bounding_box(bunny);
   std::vector<std::vector<Vec3>> cuts;

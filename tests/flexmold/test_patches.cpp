@@ -25,7 +25,6 @@
 namespace fabkit::flexmold {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -413,7 +412,7 @@ TEST(Cuts, CylinderCapsGiveTwoClosedLoops) {
   expect_valid_cuts(cylinder, topology, layout, cuts);
   ASSERT_EQ(cuts.polylines.size(), 2u);
   EXPECT_EQ(cuts.corners.size(), 2u);  // one start vertex per loop
-  const double rim = around * 2 * radius * std::sin(kPi / around);
+  const double rim = around * 2 * radius * std::sin(std::numbers::pi / around);
   for (const Polyline& line : cuts.polylines) {
     EXPECT_TRUE(line.closed);
     EXPECT_EQ(static_cast<int>(line.edges.size()), around);
@@ -553,9 +552,9 @@ double border_alignment(const Mesh& mesh, const Topology& topology, const PatchL
       Vec3 d = mesh.positions[v[i + 6]] - mesh.positions[v[i]];
       d -= d.dot(n) * n;
       const double angle = std::atan2(std::abs(d.dot(w)), std::abs(d.dot(u)));  // in [0, π/2]
-      const double off = std::min(angle, kPi / 2 - angle);
+      const double off = std::min(angle, std::numbers::pi / 2 - angle);
       total += d.norm();
-      if (off <= kPi / 8) aligned += d.norm();
+      if (off <= std::numbers::pi / 8) aligned += d.norm();
     }
   }
   return aligned / total;

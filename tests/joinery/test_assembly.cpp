@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "joinery/assembly.h"
 #include "plates.h"
@@ -48,7 +49,7 @@ Structure c_ribbon(double x0, double x1) {
   j.start = Vec3(0, 0, 40);
   j.end = Vec3(0, 0, 0);
   j.direction = -Vec3::UnitZ();
-  j.angle_rad = 3.14159265358979323846 / 2;
+  j.angle_rad = std::numbers::pi / 2;
   s.joints = {j};
   return s;
 }
@@ -151,7 +152,7 @@ TEST(Assembly, WidenedSlitSweepsOnlyAsFarAsTheSlide) {
   const double area0 = signed_area(slit_rectangle(p, j, kTau));  // not widened: insertion zero
   const double l = 20 + 1.0, w = area0 / l;                     // overshoot 1 mm past the edge
   EXPECT_NEAR(w, kTau, 1e-3);
-  const double phi = 30 * 3.14159265358979323846 / 180;
+  const double phi = 30 * std::numbers::pi / 180;
   p.insertion = Vec3(std::sin(phi), 0, std::cos(phi));
   for (const double travel : {10.0, 25.0}) {
     p.travel_mm = travel;
@@ -170,7 +171,7 @@ TEST(Assembly, WidenedSlitSweepsOnlyAsFarAsTheSlide) {
 Structure cut_apart_ribbon(bool bridge) {
   Structure s = c_ribbon(-55, -40);
   s.slices.resize(2);  // H and X; X is replaced by G
-  const double a = 20 * 3.14159265358979323846 / 180;
+  const double a = 20 * std::numbers::pi / 180;
   Slice p = c_ribbon(-55, -40).slices[kP];
   p.insertion = Vec3(std::sin(a), 0, -std::cos(a));
   s.slices[kX] = {kX, plane(Vec3(-30, 0, 0), Vec3::UnitY(), Vec3::UnitZ()), {rect(-20, -20, 20, 0)}, -1, Vec3::Zero()};
@@ -181,7 +182,7 @@ Structure cut_apart_ribbon(bool bridge) {
   g.start = Vec3(-30, 0, -6);
   g.end = Vec3(-30, 0, -14);
   g.direction = -Vec3::UnitZ();
-  g.angle_rad = 3.14159265358979323846 / 2;
+  g.angle_rad = std::numbers::pi / 2;
   s.joints.push_back(g);
   if (bridge) {
     s.slices[kH].region = polygon_union({rect(-50, 0, 50, 40), rect(-20, -5, -5, 0.5)}, {});
@@ -193,7 +194,7 @@ Structure cut_apart_ribbon(bool bridge) {
       k.start = Vec3(head == kH ? 0 : -30, -20, -3);
       k.end = Vec3(head == kH ? 0 : -30, -5, -3);
       k.direction = Vec3::UnitY();
-      k.angle_rad = 3.14159265358979323846 / 2;
+      k.angle_rad = std::numbers::pi / 2;
       s.joints.push_back(k);
     }
   }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -232,14 +233,24 @@ TEST(AssemblyHtml, EveryInlineSvgRendersWithRsvg) {
   const Waffle w;
   const Written out = write(w);
   std::string log;
-  if (run("command -v rsvg-convert", &log) != 0)
-    GTEST_SKIP() << "rsvg-convert not installed (Debian librsvg2-bin): rendering not checked";
+  FABKIT_REQUIRE_TOOL(testing::have_program("rsvg-convert"), "rsvg-convert (Debian librsvg2-bin)");
+  // Steps 1-3 stand the X pieces, 4-6 lower the Y pieces along −z (a red arrow); the last
+  // picture is the finished structure. Each step draws every piece placed so far, so the
+  // picture's ink never shrinks.
+  int previous_ink = 0;
   for (size_t k = 0; k < out.svgs.size(); ++k) {
     const std::string svg = out.dir + "/step" + std::to_string(k) + ".svg";
     const std::string png = out.dir + "/step" + std::to_string(k) + ".png";
     std::ofstream(svg, std::ios::binary) << out.svgs[k];
     ASSERT_EQ(run("rsvg-convert -o " + png + " " + svg, &log), 0) << "svg " << k << ": " << log;
-    EXPECT_GT(std::filesystem::file_size(png), 1000u);
+    const testing::PngColours c = testing::png_colours(png);
+    ASSERT_TRUE(c.ok) << c.error;
+    EXPECT_GT(c.ink.count, 500) << "svg " << k;
+    EXPECT_GE(c.ink.count, previous_ink * 98 / 100) << "svg " << k;
+    previous_ink = c.ink.count;
+    const bool arrow = k >= 3 && k < w.steps.size();
+    if (arrow) EXPECT_GT(c.red.count, 20) << "svg " << k << ": no arrow";
+    else EXPECT_EQ(c.red.count, 0) << "svg " << k << ": an arrow where nothing moves";
   }
 }
 
@@ -267,7 +278,7 @@ TEST(AssemblyHtml, TextIsEscapedAndThePageIsWellFormedXml) {
           << log;
       return;
     }
-  GTEST_SKIP() << "no python3: XML well-formedness not checked";
+  FABKIT_REQUIRE_TOOL(false, "python3 with xml.dom.minidom (Debian python3)");
 }
 
 TEST(AssemblyView, FrameIsOrthonormalRightHandedWithZUp) {
@@ -306,7 +317,7 @@ TEST(AssemblyView, SvgPathAreasFollowTheCosineOfTheView) {
   // picture, their areas must be in the ratio cos 60° = 1/2 (the scale cancels out).
   const Vec3 d = Vec3(1, -1, 1).normalized();
   const AssemblyView view = assembly_view(d);
-  const double tilt = M_PI / 3;
+  const double tilt = std::numbers::pi / 3;
   const Vec3 tilted_normal = std::cos(tilt) * d + std::sin(tilt) * view.up;
   Waffle w;
   w.pieces.resize(2);
@@ -357,7 +368,7 @@ TEST(AssemblyHtml, DenseRingsAreSimplifiedToHalfAPixel) {
   Polygon2 circle;
   const int n = 20000;
   for (int k = 0; k < n; ++k)
-    circle.emplace_back(-15 + 10 * std::cos(2 * M_PI * k / n), 15 + 10 * std::sin(2 * M_PI * k / n));
+    circle.emplace_back(-15 + 10 * std::cos(2 * std::numbers::pi * k / n), 15 + 10 * std::sin(2 * std::numbers::pi * k / n));
   w.pieces[1].region = polygon_difference(w.pieces[1].region, {circle});  // a dense round hole
   const Written out = write(w);
   const std::vector<std::string> paths = piece_paths(out.svgs.back());

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 
 #include <Eigen/Geometry>
@@ -23,7 +24,6 @@
 namespace fabkit::joinery {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTau = 3.0;
 constexpr double kTol = 0.05;
 
@@ -135,16 +135,16 @@ TEST(Insertion, OrderDecidesWhoMovesAndWhatStands) {
 }
 
 TEST(Insertion, CrossingWidthIsTauCotHalfAlpha) {
-  EXPECT_NEAR(plate_crossing_width(kPi / 2, kTau), kTau, 1e-12);
-  EXPECT_NEAR(plate_crossing_width(kPi / 3, kTau), std::sqrt(3.0) * kTau, 1e-12);
-  EXPECT_NEAR(plate_crossing_width(kPi / 4, kTau), kTau / std::tan(kPi / 8), 1e-12);
+  EXPECT_NEAR(plate_crossing_width(std::numbers::pi / 2, kTau), kTau, 1e-12);
+  EXPECT_NEAR(plate_crossing_width(std::numbers::pi / 3, kTau), std::sqrt(3.0) * kTau, 1e-12);
+  EXPECT_NEAR(plate_crossing_width(std::numbers::pi / 4, kTau), kTau / std::tan(std::numbers::pi / 8), 1e-12);
   // Wider than eq. 3.1 below 90°.
   for (double deg : {30.0, 45.0, 60.0, 80.0})
-    EXPECT_GT(plate_crossing_width(deg * kPi / 180, kTau), slit_width(deg * kPi / 180, kTau) + 1e-3);
+    EXPECT_GT(plate_crossing_width(deg * std::numbers::pi / 180, kTau), slit_width(deg * std::numbers::pi / 180, kTau) + 1e-3);
   // The footprint itself, two unslit plates placed statically at 60° and 45° about the z axis:
   // A's plate crosses B's mid-plane in a band of that width over A's material z ∈ [0.05, 39.95].
   for (double deg : {60.0, 45.0}) {
-    const double a = deg * kPi / 180;
+    const double a = deg * std::numbers::pi / 180;
     MovingPiece q{plane(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitZ()), plate(0, true), Vec3::Zero()};
     MovingPiece p{plane(Vec3::Zero(), Vec3(std::cos(a), std::sin(a), 0), Vec3::UnitZ()), plate(0, false),
                   Vec3::Zero()};
@@ -157,7 +157,7 @@ TEST(Insertion, CrossingWidthIsTauCotHalfAlpha) {
 TEST(Insertion, ObliqueCrossLapAt60Degrees) {
   // Standing q in the plane y = 0 (frame x, z), slit from the top; moving p in the plane at 60°
   // about the z axis (frame (cos 60°, sin 60°, 0), z), slit from the bottom, lowered along −z.
-  const double a = kPi / 3, c60 = 0.5;
+  const double a = std::numbers::pi / 3, c60 = 0.5;
   const auto lap = [&](double slit_q, double slit_p) {
     MovingPiece q{plane(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitZ()), plate(slit_q, true), Vec3::Zero()};
     MovingPiece p{plane(Vec3::Zero(), Vec3(std::cos(a), std::sin(a), 0), Vec3::UnitZ()), plate(slit_p, false),
@@ -184,7 +184,7 @@ TEST(Insertion, ObliqueCrossLapAt60Degrees) {
   // (a 0.05 square less a quarter disc; Clipper flattens that arc to within 0.01 mm, hence 2e-3).
   c = lap(2 * l31, 2 * l31);
   ASSERT_EQ(c.size(), 1u);
-  const double between = (w - l31 - kTol) * 2 * kTol + kTol * kTol * (1 - kPi / 4);
+  const double between = (w - l31 - kTol) * 2 * kTol + kTol * kTol * (1 - std::numbers::pi / 4);
   EXPECT_NEAR(c[0].overlap_mm2, 2 * (w - l31 - kTol) * (kHalfJoint + (39.95 - 20.05) / c60) + 2 * between, 2e-3);
   // Unwidened τ slits collide far more.
   c = lap(kTau, kTau);
@@ -195,7 +195,7 @@ TEST(Insertion, ObliqueCrossLapAt60Degrees) {
 TEST(Insertion, ObliqueOverlapDoesNotDependOnPlacementOrFrames) {
   // The 60° lap with eq. 3.1 slits in the moving piece, rigidly moved (rotation + translation),
   // and with the moving piece's frame mirrored (u → −u, material x → −x): same overlap.
-  const double a = kPi / 3;
+  const double a = std::numbers::pi / 3;
   const double w = plate_crossing_width(a, kTau) / 2, l31 = slit_width(a, kTau) / 2;
   const double expected = 2 * (w - l31 - kTol) * kHalfJoint;
   const Eigen::Matrix3d r = (Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()) *
@@ -224,7 +224,7 @@ TEST(Insertion, DivergentInsertionNeedsTheTrapezoidalSlit) {
   // The 90° cross-lap with B lowered 10° off the joint line, d = (sin 10°, 0, −cos 10°) (thesis
   // Fig. 3.6). Relative to B, A's footprint |x| ≤ 1.5, z ≤ 19.95 slides along +d: at height z it
   // spans x ∈ [−1.5, 1.5 + (19.95 − z)·tan 10°].
-  const double th = 10 * kPi / 180, tn = std::tan(th);
+  const double th = 10 * std::numbers::pi / 180, tn = std::tan(th);
   const Vec3 d(std::sin(th), 0, -std::cos(th));
   // A τ-wide slit: the overlap beyond the shrunk wall x = 1.55, for z ∈ [0.05, 19.95]:
   // ∫ (u·tan θ − 0.05) du over u = 19.95 − z from 0.05/tan θ to 19.9.
@@ -279,7 +279,7 @@ TEST(Insertion, FootprintMatchesPointSamplingOfTheThickPlates) {
   const auto random_polygon = [&](int corners) {
     Polygon2 poly;
     for (int i = 0; i < corners; ++i) {
-      const double a = 2 * kPi * (i + 0.4 * uni(rng)) / corners, r = 25 + 10 * uni(rng);
+      const double a = 2 * std::numbers::pi * (i + 0.4 * uni(rng)) / corners, r = 25 + 10 * uni(rng);
       poly.push_back(Vec2(r * std::cos(a), r * std::sin(a)));
     }
     return Polygons2{poly};
@@ -474,7 +474,7 @@ TEST(Insertion, Timings) {
     do n = Vec3(uni(rng), uni(rng), uni(rng));
     while (n.norm() < 0.1);
     SlicePlane pl = SlicePlane::through(100 * Vec3(uni(rng), uni(rng), uni(rng)), n);
-    const double a = kPi * uni(rng);
+    const double a = std::numbers::pi * uni(rng);
     pieces.push_back({pl, {rect(-50, -20, 50, 20)}, std::cos(a) * pl.u + std::sin(a) * pl.v});
     order.push_back(i);
   }

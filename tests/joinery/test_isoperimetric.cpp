@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -22,7 +23,6 @@ namespace fabkit::joinery {
 namespace {
 
 using Edges = std::vector<std::array<int, 2>>;
-constexpr double kPi = 3.14159265358979323846;
 
 Edges complete(int n) {
   Edges e;
@@ -288,7 +288,7 @@ TEST(Isoperimetric, HeuristicOnLargerGraphsWithKnownValues) {
   r = checked(100, grid(10, 10));
   EXPECT_GE(r.value, 0.2 - 1e-12);
   EXPECT_LE(r.value, 0.2 * 1.05);
-  EXPECT_NEAR(r.lower_bound, (2 - 2 * std::cos(kPi / 10)) / 2, 1e-7);
+  EXPECT_NEAR(r.lower_bound, (2 - 2 * std::cos(std::numbers::pi / 10)) / 2, 1e-7);
   std::printf("10x10 grid: h <= %.4f (exact 0.2), >= %.4f\n", r.value, r.lower_bound);
   // K30: every half is optimal, and λ2/2 = 15 certifies it.
   r = checked(30, complete(30));
@@ -309,7 +309,7 @@ TEST(Isoperimetric, LanczosPathAboveTheDenseLimit) {
   EXPECT_GE(r.value, 0.04 - 1e-12);
   EXPECT_LE(r.value, 0.04 * 1.01);
   // λ2 = 2 − 2 cos(π/50) certified by Cholesky to within 1 % (from below); n even: bound λ2/2.
-  const double l2 = 2 - 2 * std::cos(kPi / 50);
+  const double l2 = 2 - 2 * std::cos(std::numbers::pi / 50);
   EXPECT_LE(r.lower_bound, l2 / 2 + 1e-12);
   EXPECT_GE(r.lower_bound, 0.99 * l2 / 2);
   std::printf("50x30 grid (Lanczos + Cholesky): %.6f <= h <= %.5f (exact 0.04, lambda2/2 %.6f) in %.0f ms\n",
@@ -323,7 +323,7 @@ TEST(Isoperimetric, LanczosPathAboveTheDenseLimit) {
   EXPECT_NEAR(checked(60, cycle(60), o).value, 2.0 / 30, 1e-12);
   r = checked(120, grid(12, 10), o);
   EXPECT_NEAR(r.value, 10.0 / 60, 1e-12);
-  EXPECT_NEAR(r.lower_bound, (2 - 2 * std::cos(kPi / 12)) / 2, 1e-3 * r.lower_bound);
+  EXPECT_NEAR(r.lower_bound, (2 - 2 * std::cos(std::numbers::pi / 12)) / 2, 1e-3 * r.lower_bound);
   r = checked(30, complete(30), o);
   EXPECT_DOUBLE_EQ(r.value, 15.0);
   EXPECT_TRUE(r.exact);  // λ2 = 30 certified within 1e-6: 15 is within 1/15² of the bound
@@ -339,8 +339,8 @@ TEST(Isoperimetric, MoharBoundsOnClosedForms) {
   std::vector<Case> cases = {{"Petersen", 2, 1, 3}, {"Q3", 2, 1, 3}, {"Q4", 2, 1, 4}};
   for (int n = 4; n <= 30; ++n) {
     cases.push_back({"K", double(n), double((n + 1) / 2), n - 1});
-    cases.push_back({"C", 2 - 2 * std::cos(2 * kPi / n), 2.0 / (n / 2), 2});
-    cases.push_back({"P", 2 - 2 * std::cos(kPi / n), 1.0 / (n / 2), 2});
+    cases.push_back({"C", 2 - 2 * std::cos(2 * std::numbers::pi / n), 2.0 / (n / 2), 2});
+    cases.push_back({"P", 2 - 2 * std::cos(std::numbers::pi / n), 1.0 / (n / 2), 2});
   }
   for (const Case& c : cases) {
     EXPECT_LE(c.lambda2 / 2, c.h + 1e-12) << c.name;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/shapes.h"
 #include "joinery/regularize.h"
@@ -88,7 +89,7 @@ TEST(Regularize, RetraceFollowsAMovedPlane) {
   const Trace t = retrace(mesh, topology, ring, moved);
   ASSERT_TRUE(t.closed);
   // A circle of radius 20 (inscribed 64-gon perimeter), at the new height.
-  EXPECT_NEAR(t.length, 64 * 2 * 20 * std::sin(3.14159265358979323846 / 64), 1e-6);
+  EXPECT_NEAR(t.length, 64 * 2 * 20 * std::sin(std::numbers::pi / 64), 1e-6);
   for (const Vec3& p : t.curve.points) EXPECT_NEAR(p.z(), 57.0, 1e-9);
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <numeric>
 
 #include "core/field/cross_field.h"
@@ -16,7 +17,6 @@
 namespace fabkit::joinery {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 int nearest_vertex(const Mesh& m, const Vec3& p) {
   int best = 0;
@@ -41,7 +41,7 @@ void check_constraints(const Mesh& mesh, const Sampling& s, double r, double del
       if (m.a != static_cast<int>(t) || m.b >= m.a) continue;
       const double angle =
           std::acos(std::min(1.0, std::abs(s.traces[m.a].plane.normal().dot(s.traces[m.b].plane.normal()))));
-      fit = fit || angle >= kPi / 2 - delta - 1e-9;
+      fit = fit || angle >= std::numbers::pi / 2 - delta - 1e-9;
       parent[find(m.a)] = find(m.b);
     }
     EXPECT_TRUE(fit) << "trace " << t;
@@ -145,7 +145,7 @@ TEST(Sampling, RigidSubstructuresAlsoCountAsStable) {
   for (int t = 1; t < n; ++t) {
     bool stable = false;
     for (int j = 0; j < t && !stable; ++j)
-      stable = meets[t][j] && std::acos(std::min(1.0, std::abs(normal(t).dot(normal(j))))) >= kPi / 2 - o.delta_rad - 1e-9;
+      stable = meets[t][j] && std::acos(std::min(1.0, std::abs(normal(t).dot(normal(j))))) >= std::numbers::pi / 2 - o.delta_rad - 1e-9;
     for (int j = 0; j < t && !stable; ++j)
       for (int k = j + 1; k < t && !stable; ++k) {
         if (!meets[t][j] || !meets[t][k]) continue;

@@ -17,6 +17,8 @@
 
 #include "core/error.h"
 #include "core/polygon2.h"
+#include "joinery/sheet_files.h"
+#include "joinery/sheet_labels.h"
 #include "joinery/sheets.h"
 #include "joinery/stroke_font.h"
 #include "testing.h"
@@ -24,7 +26,6 @@
 namespace fabkit::joinery {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 Polygon2 rect(double x0, double y0, double w, double h) {
   return {{x0, y0}, {x0 + w, y0}, {x0 + w, y0 + h}, {x0, y0 + h}};
@@ -38,7 +39,7 @@ Polygon2 reversed(Polygon2 p) {
 Polygon2 disk(double cx, double cy, double r, int n) {
   Polygon2 p;
   for (int k = 0; k < n; ++k)
-    p.emplace_back(cx + r * std::cos(2 * kPi * k / n), cy + r * std::sin(2 * kPi * k / n));
+    p.emplace_back(cx + r * std::cos(2 * std::numbers::pi * k / n), cy + r * std::sin(2 * std::numbers::pi * k / n));
   return p;
 }
 
@@ -166,7 +167,7 @@ std::vector<Part> random_parts(int n, unsigned seed) {
       }
     }
     // Part frames are arbitrary: move and turn each one so that packing cannot rely on origins.
-    const double a = uni(-kPi, kPi), c = std::cos(a), s = std::sin(a);
+    const double a = uni(-std::numbers::pi, std::numbers::pi), c = std::cos(a), s = std::sin(a);
     const Vec2 t(uni(-500, 500), uni(-500, 500));
     for (Polygon2& ring : p.cut)
       for (Vec2& q : ring) q = Vec2(c * q.x() - s * q.y(), s * q.x() + c * q.y()) + t;
@@ -342,7 +343,7 @@ TEST(Label, ShrinksToFitAThinStripAndFailsOnATinyPart) {
 }
 
 TEST(Label, RunsAlongATiltedBar) {
-  const double a = kPi / 6, c = std::cos(a), s = std::sin(a);
+  const double a = std::numbers::pi / 6, c = std::cos(a), s = std::sin(a);
   Part bar{4, "B", {rect(0, 0, 200, 12)}, {}};
   for (Vec2& q : bar.cut[0]) q = Vec2(c * q.x() - s * q.y(), s * q.x() + c * q.y());
   ASSERT_TRUE(add_label(bar, "W7", LabelOptions{}));  // both glyphs span their whole cell
@@ -391,13 +392,13 @@ TEST(Packing, WithoutRotationAnglesStayZeroAndResultIsValid) {
 TEST(Packing, TiltedPartFitsOnlyAtItsMinimumAreaRectangleAngle) {
   // 580 × 300 turned by 30°: its bounding box (652 × 550) fits no 90° step of a 600 × 400 sheet.
   Part p{1, "tilted", {rect(0, 0, 580, 300)}, {}};
-  const double a = kPi / 6, c = std::cos(a), s = std::sin(a);
+  const double a = std::numbers::pi / 6, c = std::cos(a), s = std::sin(a);
   for (Vec2& q : p.cut[0]) q = Vec2(c * q.x() - s * q.y(), s * q.x() + c * q.y());
   const SheetOptions options;
   const Packing packing = pack_parts({p}, options);
   ASSERT_EQ(packing.sheets, 1);
-  const double turned = std::fmod(packing.placements[0].angle_rad + a, kPi / 2);
-  EXPECT_LT(std::min(turned, kPi / 2 - turned), 1e-9);
+  const double turned = std::fmod(packing.placements[0].angle_rad + a, std::numbers::pi / 2);
+  EXPECT_LT(std::min(turned, std::numbers::pi / 2 - turned), 1e-9);
   expect_valid_packing({p}, packing, options);
   SheetOptions fixed = options;
   fixed.rotate = false;
@@ -538,7 +539,7 @@ TEST(SheetFiles, SvgIsWellFormedXml) {
   const std::string path = testing::temp_dir() + "/sheet.svg";
   write_sheet_svg(path, f.parts, f.packing, 0, f.options);
   const std::string py = python_with("xml.dom.minidom");
-  if (py.empty()) GTEST_SKIP() << "no python3: XML well-formedness not checked";
+  FABKIT_REQUIRE_TOOL(!py.empty(), "python3 with xml.dom.minidom (Debian python3)");
   std::string out;
   EXPECT_EQ(run(py + " -c 'import xml.dom.minidom,sys; xml.dom.minidom.parse(sys.argv[1])' " + path, &out), 0)
       << out;
@@ -549,10 +550,31 @@ TEST(SheetFiles, SvgRendersWithRsvg) {
   const std::string dir = testing::temp_dir();
   write_sheet_svg(dir + "/sheet.svg", f.parts, f.packing, 0, f.options);
   std::string out;
-  if (run("command -v rsvg-convert", &out) != 0)
-    GTEST_SKIP() << "rsvg-convert not installed (Debian librsvg2-bin): rendering not checked";
+  FABKIT_REQUIRE_TOOL(testing::have_program("rsvg-convert"), "rsvg-convert (Debian librsvg2-bin)");
+  // 600 px for the 600 mm sheet: 1 px per mm, y down.
   ASSERT_EQ(run("rsvg-convert -w 600 -o " + dir + "/sheet.png " + dir + "/sheet.svg", &out), 0) << out;
-  EXPECT_GT(std::filesystem::file_size(dir + "/sheet.png"), 1000u);
+  const testing::PngColours png = testing::png_colours(dir + "/sheet.png");
+  ASSERT_TRUE(png.ok) << png.error;
+  EXPECT_EQ(png.width, 600);
+  EXPECT_EQ(png.height, 400);
+  // The red cut lines span exactly the placed parts; the blue labels lie within them.
+  Vec2 lo = Vec2::Constant(1e9), hi = Vec2::Constant(-1e9);
+  for (const Placement& pl : f.packing.placements)
+    for (const Polygon2& ring : placed_cut(f.parts[pl.part], pl))
+      for (const Vec2& p : ring) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+  EXPECT_GT(png.reddish.count, 300);
+  EXPECT_NEAR(png.reddish.x0, lo.x(), 2.0);
+  EXPECT_NEAR(png.reddish.x1, hi.x(), 2.0);
+  EXPECT_NEAR(png.reddish.y0, 400 - hi.y(), 2.0);  // not mirrored: sheet y up is picture y down
+  EXPECT_NEAR(png.reddish.y1, 400 - lo.y(), 2.0);
+  EXPECT_GT(png.bluish.count, 20);
+  EXPECT_GE(png.bluish.x0, png.reddish.x0);
+  EXPECT_LE(png.bluish.x1, png.reddish.x1);
+  EXPECT_GE(png.bluish.y0, png.reddish.y0);
+  EXPECT_LE(png.bluish.y1, png.reddish.y1);
 }
 
 TEST(SheetFiles, DxfHasLayersAndOnePolylinePerRingOrStroke) {
@@ -574,7 +596,7 @@ TEST(SheetFiles, DxfLoadsInEzdxf) {
   const std::string path = dir + "/sheet.dxf";
   write_sheet_dxf(path, f.parts, f.packing, 0, f.options);
   const std::string py = python_with("ezdxf");
-  if (py.empty()) GTEST_SKIP() << "python3-ezdxf not installed: DXF not loaded by an independent reader";
+  FABKIT_REQUIRE_TOOL(!py.empty(), "python3 with ezdxf (Debian python3-ezdxf)");
   {
     std::ofstream script(dir + "/check.py");
     script << R"(import sys, ezdxf

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
 
 #include "joinery/slice_graph.h"
@@ -13,15 +14,14 @@
 namespace fabkit::joinery {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
-Vec3 at_degrees(double deg) { return Vec3(std::cos(deg * kPi / 180), std::sin(deg * kPi / 180), 0); }
+Vec3 at_degrees(double deg) { return Vec3(std::cos(deg * std::numbers::pi / 180), std::sin(deg * std::numbers::pi / 180), 0); }
 
 TEST(SliceGraph, DivergenceFollowsEquation3_2) {
   EXPECT_EQ(divergence({}), 0.0);
   EXPECT_EQ(divergence({at_degrees(30)}), 0.0);
   // Segments at 0°, 10°, 90°: min over i of max over j: i = 10° gives max(10, 80) = 80°.
-  EXPECT_NEAR(divergence({at_degrees(0), at_degrees(10), at_degrees(90)}) * 180 / kPi, 80.0, 1e-9);
+  EXPECT_NEAR(divergence({at_degrees(0), at_degrees(10), at_degrees(90)}) * 180 / std::numbers::pi, 80.0, 1e-9);
   // Parallel segments (either sign): a perfect fit.
   EXPECT_NEAR(divergence({Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitZ()}), 0.0, 1e-12);
 }
@@ -80,7 +80,7 @@ TEST(SliceGraph, FlipsNeverRaiseDivergenceNorCreateCycles) {
     const int t = g.forward[e] ? g.edges[e].a : g.edges[e].b;
     EXPECT_FALSE(g.sink[t]);
   }
-  std::printf("random graph: total divergence %.1f° → %.1f°\n", before * 180 / kPi, after * 180 / kPi);
+  std::printf("random graph: total divergence %.1f° → %.1f°\n", before * 180 / std::numbers::pi, after * 180 / std::numbers::pi);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "core/shapes.h"
 #include "joinery/slices.h"
@@ -10,7 +11,6 @@
 namespace fabkit::joinery {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Slices, LineIntervalsFollowTheNonZeroRule) {
   const Polygons2 square = {{Vec2(0, 0), Vec2(4, 0), Vec2(4, 4), Vec2(0, 4)}};
@@ -30,9 +30,9 @@ TEST(Slices, LineIntervalsFollowTheNonZeroRule) {
 }
 
 TEST(Slices, SlitWidthFollowsEquation3_1) {
-  EXPECT_NEAR(slit_width(kPi / 2, 3.0), 3.0, 1e-12);
-  EXPECT_NEAR(slit_width(kPi / 4, 3.0), 6.0, 1e-12);  // tan 45° = 1
-  EXPECT_NEAR(slit_width(kPi / 3, 2.0), (std::tan(kPi / 6) + 1) * 2.0, 1e-12);
+  EXPECT_NEAR(slit_width(std::numbers::pi / 2, 3.0), 3.0, 1e-12);
+  EXPECT_NEAR(slit_width(std::numbers::pi / 4, 3.0), 6.0, 1e-12);  // tan 45° = 1
+  EXPECT_NEAR(slit_width(std::numbers::pi / 3, 2.0), (std::tan(std::numbers::pi / 6) + 1) * 2.0, 1e-12);
 }
 
 TEST(Slices, WaffleOfACubeHasFullHeightJointsAndHalfDepthSlits) {
@@ -47,7 +47,7 @@ TEST(Slices, WaffleOfACubeHasFullHeightJointsAndHalfDepthSlits) {
   for (const Joint& j : s.joints) {
     EXPECT_NEAR(j.length(), 100.0, 1e-9);
     EXPECT_NEAR(j.direction.z(), -1.0, 1e-12);  // the y slice is lowered onto the x slice
-    EXPECT_NEAR(j.angle_rad, kPi / 2, 1e-12);
+    EXPECT_NEAR(j.angle_rad, std::numbers::pi / 2, 1e-12);
   }
   // Each slice gets 4 slits of width τ and depth 50 (half the joint): 10 000 − 4·3·50.
   const auto cut = slit_regions(s, o.thickness_mm);
@@ -87,7 +87,7 @@ TEST(Slices, SphereJointsAreItsChords) {
   int discs = 0;
   for (const Slice& slice : s.slices) {
     if (std::abs(std::abs(slice.plane.origin.x()) - 12.5) < 1e-9 && std::abs(slice.plane.normal().x()) > 0.5) {
-      EXPECT_NEAR(signed_area(slice.region), kPi * rr, 0.01 * kPi * rr);
+      EXPECT_NEAR(signed_area(slice.region), std::numbers::pi * rr, 0.01 * std::numbers::pi * rr);
       ++discs;
     }
   }
@@ -98,14 +98,14 @@ TEST(Slices, RibbonOfADiscIsAnAnnulusAndOfAnArcAPartialOne) {
   // Section: disc of radius 50 (1 024-gon); trace: its boundary. Depth 8 → annulus.
   const int n = 1024;
   Polygon2 circle;
-  for (int i = 0; i < n; ++i) circle.push_back(50.0 * Vec2(std::cos(2 * kPi * i / n), std::sin(2 * kPi * i / n)));
+  for (int i = 0; i < n; ++i) circle.push_back(50.0 * Vec2(std::cos(2 * std::numbers::pi * i / n), std::sin(2 * std::numbers::pi * i / n)));
   const Polygons2 disc = {circle};
-  const double annulus = kPi * (50.0 * 50.0 - 42.0 * 42.0);
+  const double annulus = std::numbers::pi * (50.0 * 50.0 - 42.0 * 42.0);
   EXPECT_NEAR(signed_area(ribbon_region(disc, circle, true, 8.0)), annulus, 0.002 * annulus);
   // Half the boundary (open arc): half the annulus plus the two round ends' quarter discs inside.
   Polygon2 half(circle.begin(), circle.begin() + n / 2 + 1);
   const double area = signed_area(ribbon_region(disc, half, false, 8.0));
-  EXPECT_NEAR(area, 0.5 * annulus + 2 * (kPi * 64.0 / 4), 0.02 * annulus);
+  EXPECT_NEAR(area, 0.5 * annulus + 2 * (std::numbers::pi * 64.0 / 4), 0.02 * annulus);
   // Deeper than the radius: the whole disc (degenerate ribbon = solid section).
   EXPECT_NEAR(signed_area(ribbon_region(disc, circle, true, 60.0)), signed_area(disc), 1e-6 * signed_area(disc));
 }

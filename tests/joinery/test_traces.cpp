@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "core/field/cross_field.h"
 #include "core/shapes.h"
@@ -13,7 +14,6 @@
 namespace fabkit::joinery {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 TEST(Traces, CylinderTracesAreCirclesAndAxialLines) {
   const double r = 20, height = 100;
@@ -38,7 +38,7 @@ TEST(Traces, CylinderTracesAreCirclesAndAxialLines) {
       // Around the axis: a closed loop, the regular polygon inscribed in the circle.
       ++circles;
       EXPECT_TRUE(t.closed);
-      const double polygon = 2 * around * r * std::sin(kPi / around);
+      const double polygon = 2 * around * r * std::sin(std::numbers::pi / around);
       EXPECT_NEAR(t.length, polygon, 0.02 * polygon);
     } else {
       // Along the axis: at least the side's full height, in a plane through the axis.

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <set>
 
 #include "core/error.h"
@@ -18,7 +19,6 @@
 namespace fabkit::texture {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Pattern pattern(std::vector<BaseEdge> edges, double thickness_mm) {
   return Pattern::from_topology(std::move(edges), ThicknessOn::kNodes, thickness_mm);
@@ -58,7 +58,7 @@ TEST(CellMesh, CrossVolumeConvergesToTheTricylinderUnion) {
   // Three orthogonal bars of radius r through the centre of the cell [−1, 1]³, clipped to it:
   // 3 cylinders − 3 bicylinders (16/3 r³) + the tricylinder (8 (2 − √2) r³), Steinmetz solids.
   const double r = 0.2;  // 1 mm bars in a 5 mm cell
-  const double exact = (3 * kPi * r * r * 2 - 16 * r * r * r + 8 * (2 - std::sqrt(2.0)) * r * r * r) / 8.0;
+  const double exact = (3 * std::numbers::pi * r * r * 2 - 16 * r * r * r + 8 * (2 - std::sqrt(2.0)) * r * r * r) / 8.0;
   double previous = 1.0;
   for (int n : {12, 24, 48}) {
     const CellMesh c = mesh(pattern({{0, 1}}, 1.0), n, false);
@@ -124,7 +124,7 @@ TEST(CellMesh, EnumeratedTopologiesGiveClosedManifoldConnectedCells) {
   // Every 12th of the 1 205 topologies at default positions, 0.8 mm bars, a coarse grid (the
   // hardest case for the surface: features of a few grid cells).
   const Enumeration e = enumerate_topologies();
-  int meshed = 0;
+  ASSERT_EQ(e.topologies.size(), 1205u);  // the count of the thesis authors' enumerator (§5.3)
   double min_dihedral = 180.0;
   for (size_t i = 0; i < e.topologies.size(); i += 12) {
     const CellMesh c = mesh(pattern(e.topologies[i].edges, 0.8), 12);
@@ -134,13 +134,11 @@ TEST(CellMesh, EnumeratedTopologiesGiveClosedManifoldConnectedCells) {
                                                 << check.non_manifold_vertices << " non-manifold vertices";
     EXPECT_NEAR(check.volume, c.volume_mm3, 1e-9 * c.volume_mm3);
     min_dihedral = std::min(min_dihedral, c.min_dihedral_deg);
-    ++meshed;
   }
-  EXPECT_EQ(meshed, 101);
   // At this under-resolved grid (about one spacing per bar radius) a few cells need a snap undone
   // where the surface pinched, and the cuts next to that vertex leave slivers (measured 0.29°);
   // the default resolution (spacing ≤ radius / 2) stays above 10° (next test).
-  std::printf("smallest dihedral angle over the %d cells: %.2f degrees\n", meshed, min_dihedral);
+  std::printf("smallest dihedral angle over every 12th topology: %.2f degrees\n", min_dihedral);
   EXPECT_GT(min_dihedral, 0.1);
 }
 

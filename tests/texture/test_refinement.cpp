@@ -1,4 +1,4 @@
-// Refinement study (issue 3 §6, slow): C^H of three example patterns changes by less than 1 %
+// Refinement study (slow): C^H of three example patterns changes by less than 1 %
 // (Frobenius norm) between the default mesh and one twice as fine, and the volume fraction
 // by less than 0.3 %.
 #include <gtest/gtest.h>

@@ -14,13 +14,13 @@
 
 #include "core/error.h"
 #include "core/sparse.h"
+#include "core/union_find.h"
 
 namespace fabkit {
 
 namespace {
 
 using Complex = std::complex<double>;
-constexpr double kPi = std::numbers::pi;
 constexpr double kQuarter = 0.5 * std::numbers::pi;
 
 // Diagonal shift that keeps the system SPD on components without anisotropy or constraints
@@ -136,17 +136,12 @@ std::vector<double> anisotropy(const Mesh& mesh, const PrincipalCurvatures& pc) 
 
 // Connected components of the face graph along couplings.
 std::vector<int> components(int nf, const std::vector<Coupling>& cs, int& count) {
-  std::vector<int> parent(nf);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Coupling& c : cs) parent[find(c.f)] = find(c.g);
+  UnionFind groups(nf);
+  for (const Coupling& c : cs) groups.unite(c.f, c.g);
   std::vector<int> label(nf, -1), comp(nf);
   count = 0;
   for (int f = 0; f < nf; ++f) {
-    const int r = find(f);
+    const int r = groups.find(f);
     if (label[r] < 0) label[r] = count++;
     comp[f] = label[r];
   }
@@ -370,13 +365,13 @@ std::vector<Singularity> cross_field_singularities(const Mesh& mesh, const Topol
       const int v = mesh.faces[f][k];
       // Direction v -> next and v -> previous vertex, from canonical edge angles.
       const int e_next = topo.face_edges[f][k], e_prev = topo.face_edges[f][(k + 2) % 3];
-      const double to_next = fr.angle[f][k] + (topo.edges[e_next][0] == v ? 0.0 : kPi);
-      const double to_prev = fr.angle[f][(k + 2) % 3] + (topo.edges[e_prev][0] == v ? 0.0 : kPi);
-      double a = std::fmod(to_prev - to_next, 2.0 * kPi);
-      if (a < 0) a += 2.0 * kPi;
+      const double to_next = fr.angle[f][k] + (topo.edges[e_next][0] == v ? 0.0 : std::numbers::pi);
+      const double to_prev = fr.angle[f][(k + 2) % 3] + (topo.edges[e_prev][0] == v ? 0.0 : std::numbers::pi);
+      double a = std::fmod(to_prev - to_next, 2.0 * std::numbers::pi);
+      if (a < 0) a += 2.0 * std::numbers::pi;
       out_angle[k] = a;
     }
-    out_angle[2] = kPi - out_angle[0] - out_angle[1];
+    out_angle[2] = std::numbers::pi - out_angle[0] - out_angle[1];
     return out_angle;
   };
 
@@ -410,9 +405,9 @@ std::vector<Singularity> cross_field_singularities(const Mesh& mesh, const Topol
       }
     }
     if (!closed || steps != valence) continue;  // open or several fans: no index defined
-    const double defect = 2.0 * kPi - angle_sum;
+    const double defect = 2.0 * std::numbers::pi - angle_sum;
     // holonomy ≡ defect (mod 2π); m counts the frame windings the atan2 branches introduced.
-    const long m = std::lround((holonomy - defect) / (2.0 * kPi));
+    const long m = std::lround((holonomy - defect) / (2.0 * std::numbers::pi));
     const int quarters = static_cast<int>(-4 * m - jumps);
     if (quarters != 0) out.push_back({v, quarters});
   }

@@ -1,0 +1,33 @@
+// `texture enumerate` as one library call: the truss topologies of thesis §5.3 with the count
+// after every filter, their interface families and printability, and the files topologies.json
+// and, optionally, wires/NNNN.wire (every topology at default node positions, full cell).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/output.h"
+#include "core/progress.h"
+#include "core/report.h"
+#include "texture/enumerate.h"
+
+namespace fabkit::texture {
+
+struct EnumerateResult {
+  Enumeration enumeration;
+  std::vector<StageTime> stages;  //!< enumerate
+  int printable_at_default = 0;   //!< topologies that pass the support test at default offsets
+
+  //! report.json stats: candidates, stages [{filter, count}], topologies, printable_at_default,
+  //! families [{id, key, size}], enumeration_seconds.
+  Json stats_json() const;
+  std::string summary() const;
+};
+
+EnumerateResult enumerate(const EnumerateOptions& options, const ProgressCallback& progress = {});
+
+//! topologies.json, and with `wires` every topology as wires/NNNN.wire, into `dir`.
+void write_enumerate_outputs(const EnumerateResult& result, bool wires, const OutputDir& dir,
+                             const ProgressCallback& progress = {});
+
+}  // namespace fabkit::texture
