@@ -75,7 +75,7 @@ void bind_joinery(py::module_& m) {
           [](const JoineryResult& r, const std::string& folder) {
             py::gil_scoped_release release;
             OutputDir dir(folder);
-            write_joinery_outputs(r, dir, "fabkit joinery (" + std::string(joinery::method_name(r.method)) + ")");
+            write_joinery_outputs(r, dir);
             write_result_report("joinery", r.to_json(), r.stages, dir.file("report.json"));
             dir.commit();
           },

@@ -34,7 +34,7 @@ struct PngColours {
   int width = 0, height = 0;
   Box red;               //!< fully covered red pixels (r > 150, g and b < 50)
   Box reddish, bluish;   //!< red or blue ink, antialiased hairlines included
-  Box ink;               //!< every opaque pixel that is not near-white
+  Box ink;               //!< every pixel that is not near-white
 };
 PngColours png_colours(const std::string& png);
 

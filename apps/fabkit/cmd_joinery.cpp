@@ -62,7 +62,7 @@ int run_joinery(const JoineryArgs& args, const GlobalOptions& global) {
   report.add_stages(r.stages);
   {
     auto stage = report.stage("write", &progress);
-    write_joinery_outputs(r, dir, "fabkit joinery: " + args.mesh + " (" + args.method + ")");
+    write_joinery_outputs(r, dir);
   }
   report.results() = r.to_json();
   report.write(dir.file("report.json"));

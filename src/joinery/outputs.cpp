@@ -41,7 +41,8 @@ Json assembly_json(const JoineryResult& result) {
   return {{"method", method_name(result.method)}, {"steps", steps}};
 }
 
-void write_joinery_outputs(const JoineryResult& result, const OutputDir& dir, const std::string& title) {
+void write_joinery_outputs(const JoineryResult& result, const OutputDir& dir) {
+  const std::string title = "fabkit joinery: " + result.input_name + " (" + method_name(result.method) + ")";
   const auto& parts = result.parts;
   const int n_pieces = static_cast<int>(parts.size());
   for (int k = 0; k < result.packing.sheets; ++k) {

@@ -13,8 +13,9 @@ namespace fabkit::joinery {
 //! insertion, insertion_direction, plugs_onto, mates}, ...]} in assembly order.
 Json assembly_json(const JoineryResult& result);
 
-//! Writes every file but report.json into `dir`; `title` heads assembly.html.
-void write_joinery_outputs(const JoineryResult& result, const OutputDir& dir, const std::string& title);
+//! Writes every file but report.json into `dir`. assembly.html is headed "fabkit joinery: INPUT
+//! (METHOD)", INPUT the options' input_name.
+void write_joinery_outputs(const JoineryResult& result, const OutputDir& dir);
 
 //! The names written, for messages: "sheets/, assembly.json, assembly.html, structure.glb".
 inline constexpr const char* kJoineryOutputs = "sheets/, assembly.json, assembly.html, structure.glb";

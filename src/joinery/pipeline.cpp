@@ -192,6 +192,7 @@ JoineryResult build(Mesh mesh, const JoineryOptions& options, const ProgressCall
   JoineryResult result;
   result.method = options.method;
   result.thickness_mm = options.thickness_mm;
+  result.input_name = options.input_name;
   result.stats.method = options.method;
   const double thickness = options.thickness_mm;
   if (options.size_mm > 0) scale_to_size(mesh, options.size_mm);

@@ -128,6 +128,7 @@ struct JoineryResult {
   JoineryStats stats;
   std::vector<StageTime> stages;
   Method method = Method::kField;
+  std::string input_name;  //!< options.input_name
 
   //! report.json `results`: repair, stats, collisions, blocked.
   Json to_json() const;

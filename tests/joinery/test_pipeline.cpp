@@ -46,18 +46,18 @@ TEST(JoineryPipeline, OptionsOutOfRangeAreInputErrorsNamingTheOption) {
       o.validate();
       ADD_FAILURE() << option << " accepted";
     } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(option + ":", 0), 0u) << e.what();
+      EXPECT_EQ(std::string(e.what()).rfind(option, 0), 0u) << e.what();
     }
   };
-  refused([](JoineryOptions& o) { o.thickness_mm = 0; }, "--thickness");
-  refused([](JoineryOptions& o) { o.kerf_mm = 3; }, "--kerf");
-  refused([](JoineryOptions& o) { o.kerf_mm = -0.1; }, "--kerf");
-  refused([](JoineryOptions& o) { o.radius = 0.6; }, "--radius");
-  refused([](JoineryOptions& o) { o.sheet_height_mm = 0; }, "--sheet");
-  refused([](JoineryOptions& o) { o.spacing_mm = -1; }, "--spacing");
-  refused([](JoineryOptions& o) { o.depth_mm = 2; }, "--depth");  // not deeper than the 3 mm sheet
-  refused([](JoineryOptions& o) { o.delta_deg = 120; }, "--delta");
-  refused([](JoineryOptions& o) { o.size_mm = -5; }, "--size");
+  refused([](JoineryOptions& o) { o.thickness_mm = 0; }, "--thickness:");
+  refused([](JoineryOptions& o) { o.kerf_mm = 3; }, "--kerf:");
+  refused([](JoineryOptions& o) { o.kerf_mm = -0.1; }, "--kerf:");
+  refused([](JoineryOptions& o) { o.radius = 0.6; }, "--radius:");
+  refused([](JoineryOptions& o) { o.sheet_height_mm = 0; }, "--sheet:");
+  refused([](JoineryOptions& o) { o.spacing_mm = -1; }, "--spacing:");
+  refused([](JoineryOptions& o) { o.depth_mm = 2; }, "--depth:");  // not deeper than the 3 mm sheet
+  refused([](JoineryOptions& o) { o.delta_deg = 120; }, "--delta:");
+  refused([](JoineryOptions& o) { o.size_mm = -5; }, "--size:");
   refused(
       [](JoineryOptions& o) {
         o.method = Method::kWaffle;
@@ -68,7 +68,7 @@ TEST(JoineryPipeline, OptionsOutOfRangeAreInputErrorsNamingTheOption) {
   EXPECT_NO_THROW(JoineryOptions{}.validate());
 }
 
-// A 400 × 200 × 100 mm box: waffle slices 5 % of the diagonal (24.5 mm) apart, x = const and
+// A 400 × 200 × 100 mm box: waffle slices 5 % of the diagonal (22.9 mm) apart, x = const and
 // y = const, each a full rectangle; every x slice crosses every y slice once.
 TEST(JoineryPipeline, WaffleBoxHasOnePiecePerSliceAndAJointPerCrossing) {
   Mesh box = shapes::cube(1.0, 2);
@@ -88,7 +88,7 @@ TEST(JoineryPipeline, WaffleBoxHasOnePiecePerSliceAndAJointPerCrossing) {
   EXPECT_NEAR(r.radius_mm, r_mm, 1e-9);
   // As many slices as fit r apart across each side, centred on the box.
   const int nx = static_cast<int>(std::floor(400.0 / r_mm)), ny = static_cast<int>(std::floor(200.0 / r_mm));
-  ASSERT_EQ(nx, 16);
+  ASSERT_EQ(nx, 17);  // r = 22.9 mm
   ASSERT_EQ(ny, 8);
   EXPECT_EQ(r.stats.slices, nx + ny);
   EXPECT_EQ(r.stats.pieces, nx + ny);

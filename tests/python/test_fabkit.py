@@ -48,7 +48,7 @@ def cli_report(tmp_path, *args):
 
 def cli_error(*args):
     """The one-line message the CLI prints for a refused input, without its "fabkit: ...: " prefix."""
-    code, _, err = cli(*args)
+    code, _, err = cli(*args, "-q")
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     return code, lines[0].split(": ", 2)[2]
@@ -105,14 +105,14 @@ def test_info_is_what_the_cli_reports():
 
 
 def test_repair_is_what_the_cli_does(tmp_path):
-    path = os.path.join(DATA, "cube-ouvert.off")
+    path = os.path.join(DATA, "hedra_open.off")  # one hole to fill
     report, out = cli_report(tmp_path, "repair", path)
     repaired, summary = fabkit.repair(fabkit.read_mesh(path))
     assert strip(summary) == strip(report["results"])
     vertices, faces = parse_off(os.path.join(out, "repaired.off"))
     np.testing.assert_array_equal(repaired.vertices, vertices)
     np.testing.assert_array_equal(repaired.faces, faces)
-    assert summary["after"]["watertight"] is True
+    assert summary["after"]["watertight"] is True and summary["holes_filled"] == 1
 
 
 def test_joinery_is_what_the_cli_makes(tmp_path):
@@ -154,6 +154,7 @@ def test_texture_is_what_the_cli_computes(tmp_path):
     assert tile.block.faces.shape[0] == report["results"]["stats"]["surface"]["faces"]
     nodes, tets = tile.cell_tets
     assert tets.shape[1] == 4 and nodes.shape[1] == 3
+    (tmp_path / "h").mkdir()
     report, _ = cli_report(tmp_path / "h", "texture", "homogenize", CROSS, "--resolution", "12")
     h = fabkit.texture.homogenize(CROSS, resolution=12)
     assert strip(h.stats) == strip(report["results"]["stats"])

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Reads an 8-bit RGB or RGBA PNG with the standard library alone (zlib) and prints, per colour
 class, the pixel count and bounding box: `CLASS COUNT XMIN YMIN XMAX YMAX` (box -1 when empty).
-Classes: red (r > 150, g < 50, b < 50: a fully covered red pixel), reddish (r exceeds g and b by more
-than 15: red ink, hairlines included), bluish (likewise for blue), ink (any opaque pixel that is not
+Pixels are seen over white (transparent ones are white). Classes: red (r > 150, g < 50, b < 50: a fully covered red pixel), reddish (r exceeds g and b by more
+than 15: red ink, hairlines included), bluish (likewise for blue), ink (any pixel that is not
 near-white). Used by the tests to check what rsvg-convert drew.
 
 Usage: png_colours.py FILE.png"""
@@ -61,9 +61,9 @@ def main(path):
     for y, line in enumerate(rows):
         for x in range(width):
             r, g, b = line[x * channels : x * channels + 3]
-            alpha = line[x * channels + 3] if channels == 4 else 255
-            if alpha < 128:
-                continue
+            if channels == 4:  # seen over white paper
+                alpha = line[x * channels + 3]
+                r, g, b = (255 - (255 - c) * alpha // 255 for c in (r, g, b))
             names = []
             if r > 150 and g < 50 and b < 50:
                 names.append("red")
