@@ -1,6 +1,8 @@
 // End-to-end tests of the fabkit binary: exit codes, one-line messages, nothing left behind.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <chrono>
@@ -13,6 +15,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -126,6 +129,68 @@ TEST(Cli, BadInputsExitWithCode2AndOneLine) {
   expect_rejected(d + "/truncated.ply");
   expect_rejected(d + "/unknown.xyz");
   expect_rejected(d + "/missing.off");
+}
+
+// The temporary outputs in `dir` (".NAME.tmp-PID-HOST-XXXXXX"), by name.
+std::vector<std::string> temporary_outputs(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind('.', 0) == 0 && name.find(".tmp-") != std::string::npos) names.push_back(name);
+  }
+  return names;
+}
+
+// Ctrl-C (SIGINT) or a kill (SIGTERM) in the middle of a run: the unfinished output folder goes
+// and the exit code is 128 + the signal. A temporary folder left by a process that no longer runs
+// (killed with SIGKILL, say) is removed by the next run writing beside it; a live one is not.
+TEST(Cli, InterruptedRunsLeaveNothingAndStaleOutputsAreRemoved) {
+  const std::string d = testing::temp_dir();
+  std::string seen;  // a temporary folder's name, as the run made it
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      std::freopen("/dev/null", "w", stdout);
+      std::freopen((d + ".err").c_str(), "w", stderr);
+      const std::string sphere = testing::model_path("sphere");
+      execl(FABKIT_BINARY, "fabkit", "flexmold", "-q", sphere.c_str(), "--resolution", "20", "--patch-count", "4", "-o",
+            (d + "/out").c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    std::vector<std::string> names;
+    for (int k = 0; k < 3000 && names.empty(); ++k) {  // the folder comes before any work
+      names = temporary_outputs(d);
+      if (names.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_EQ(names.size(), 1u) << "no temporary output folder appeared";
+    seen = names[0];
+    ASSERT_EQ(kill(pid, sig), 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << slurp(d + ".err");
+    EXPECT_TRUE(fs::is_empty(d)) << "left behind: " << (fs::is_empty(d) ? "" : temporary_outputs(d)[0]);
+    EXPECT_NE(slurp(d + ".err").find("interrupted"), std::string::npos) << slurp(d + ".err");
+  }
+  // ".out.tmp-PID-HOST-XXXXXX": the same host's stale folders are made with other process ids.
+  const size_t pid_at = seen.find(".tmp-") + 5, host_at = seen.find('-', pid_at);
+  ASSERT_NE(host_at, std::string::npos) << seen;
+  const std::string host = seen.substr(host_at, seen.rfind('-') - host_at + 1);  // "-HOST-"
+  const pid_t gone = fork();
+  if (gone == 0) _exit(0);
+  ASSERT_EQ(waitpid(gone, nullptr, 0), gone);  // a process id that no longer runs
+  const std::string stale = d + "/.old.tmp-" + std::to_string(gone) + host + "abcdef";
+  const std::string live = d + "/.busy.tmp-" + std::to_string(getpid()) + host + "ghijkl";
+  for (const std::string& folder : {stale, live}) {
+    fs::create_directories(folder + "/sheets");
+    write_file(folder + "/report.json", "{}");
+  }
+  const RunResult r = run("demo -q -o " + d + "/demo");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live + "/report.json"));
+  EXPECT_TRUE(fs::exists(d + "/demo/report.json"));
 }
 
 TEST(Cli, UnwritableOutputIsAnInputError) {
