@@ -10,7 +10,7 @@ bash scripts/setup.sh
 bash scripts/build.sh "$here/build-bench" -DFABKIT_BUILD_BENCH=ON -DFABKIT_BUILD_TESTS=OFF >/dev/null
 load=$(cut -d" " -f1 /proc/loadavg)
 results=$(mktemp -d)
-for b in bench_io bench_field bench_geodesic bench_texture bench_joinery; do
+for b in bench_io bench_field bench_geodesic bench_texture bench_joinery bench_linalg; do
   echo "bench: $b" >&2
   "$here/build-bench/bench/$b" --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
     --benchmark_format=json >"$results/$b.json"

@@ -40,6 +40,11 @@ struct InfoOptions {
 
 MeshInfo mesh_info(const Mesh& mesh, const InfoOptions& options = {});
 
+//! For algorithms that need a solid: throws InputError "WHAT: not closed (N boundary edges, ...);
+//! repair it first" unless the mesh is closed, manifold and consistently oriented
+//! (MeshInfo::watertight) and, with `self_intersections`, free of self-intersections.
+void require_watertight(const Mesh& mesh, const std::string& what, bool self_intersections = false);
+
 //! The JSON object of `fabkit info --json` (keys listed in README).
 Json to_json(const MeshInfo& info);
 

@@ -197,4 +197,23 @@ Json to_json(const MeshInfo& info) {
   return j;
 }
 
+void require_watertight(const Mesh& mesh, const std::string& what, bool self_intersections) {
+  if (mesh.empty()) throw InputError(what + ": no faces");
+  InfoOptions options;
+  options.self_intersections = self_intersections;
+  const MeshInfo info = mesh_info(mesh, options);
+  std::string problems;
+  const auto add = [&problems](int n, const char* what) {
+    if (n > 0) problems += (problems.empty() ? "" : ", ") + std::to_string(n) + " " + what;
+  };
+  add(info.boundary_edges, "boundary edges");
+  add(info.non_manifold_edges, "non-manifold edges");
+  add(info.non_manifold_vertices, "non-manifold vertices");
+  add(info.inconsistent_edges, "inconsistently oriented edges");
+  if (self_intersections) add(info.self_intersections, "self-intersecting face pairs");
+  if (!problems.empty() || !info.watertight)
+    throw InputError(what + ": not a closed, manifold, consistently oriented surface (" +
+                     (problems.empty() ? std::string("not watertight") : problems) + "); repair it first");
+}
+
 }  // namespace fabkit

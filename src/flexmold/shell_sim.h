@@ -51,65 +51,16 @@
 #include <vector>
 
 #include "core/mesh.h"
+#include "core/oriented_box.h"
+#include "flexmold/cast_object.h"
 
 namespace fabkit::flexmold {
-
-//! A box center + axes·[−half_extents, half_extents] (mm).
-struct OrientedBox {
-  Vec3 center = Vec3::Zero();
-  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();  //!< columns: orthonormal, right-handed
-  Vec3 half_extents = Vec3::Zero();
-
-  double volume() const { return 8.0 * half_extents.prod(); }
-  bool contains(const Vec3& p) const;  //!< closed box
-  //! True iff the closed triangle meets the closed box (separating-axis test, touching counts).
-  bool intersects_triangle(const Vec3& a, const Vec3& b, const Vec3& c) const;
-};
-
-//! Oriented bounding box of the vertices: the smaller (by volume) of the principal-axes (PCA) box
-//! and the axis-aligned one; the latter also wins ties, which keeps the box of a symmetric shape
-//! (cube, sphere: isotropic covariance, arbitrary principal axes) deterministic.
-//! Throws InputError for a mesh without vertices.
-OrientedBox oriented_bounding_box(const Mesh& mesh);
 
 //! Largest singular value of the in-plane deformation gradient mapping the rest triangle onto the
 //! deformed one (thesis §4.2.1: "the maximum singular value obtained from the polar decomposition
 //! of the in-plane deformation gradient"). 1 for a rigid motion, s for a uniform scaling by s.
 //! Returns 0 for a degenerate rest triangle.
 double max_principal_stretch(const std::array<Vec3, 3>& rest, const std::array<Vec3, 3>& deformed);
-
-//! The rigid cast object: spatial index, pseudo-normals (for the inside test) and oriented
-//! bounding box. Build once, share between many simulations (const and thread-safe).
-class CastObject {
- public:
-  //! The mesh must be closed and manifold, every edge shared by exactly two faces, oriented
-  //! outward (as after core/repair). Throws InputError otherwise or for a mesh without area.
-  explicit CastObject(const Mesh& object);
-  ~CastObject();
-  CastObject(CastObject&&) noexcept;
-  CastObject& operator=(CastObject&&) noexcept;
-
-  const Mesh& mesh() const;
-  double diagonal() const;                  //!< bounding-box diagonal D (mm)
-  const OrientedBox& bounding_box() const;  //!< the box whose leaving means "extracted"
-
-  struct Sample {
-    double signed_distance = 0.0;  //!< mm, negative inside
-    Vec3 closest = Vec3::Zero();   //!< nearest surface point
-    Vec3 normal = Vec3::Zero();    //!< unit outward direction at `closest` (−∇ of the inward distance)
-    int face = -1;                 //!< face of `closest`
-  };
-  //! Closest point, signed distance (sign by angle-weighted pseudo-normals, Bærentzen & Aanæs
-  //! 2005) and outward direction: (p − closest)/|p − closest| outside, the opposite inside, the
-  //! pseudo-normal on the surface.
-  Sample sample(const Vec3& p) const;
-  //! The same, the search started from an earlier sample near p (same result, faster).
-  Sample sample(const Vec3& p, const Sample& hint) const;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
 
 struct ShellSimOptions {
   // --- shell (projective dynamics) ---

@@ -8,7 +8,10 @@ add_library(fabkit_texture STATIC
   voxel_homogenize.cpp
   tet_mesh.cpp
   tet_homogenize.cpp
+  strut_field.cpp
   cell_mesh.cpp
+  cell_checks.cpp
+  tiling.cpp
   cubic_homogenize.cpp
   cell_source.cpp
   enumerate_pipeline.cpp

@@ -10,70 +10,18 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/point_index.h"
+#include "texture/cell_checks.h"
+#include "texture/face_key.h"
 #include "texture/symmetry.h"
 
 namespace fabkit::texture {
-
 namespace {
 
 
 double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return (b - a).cross(c - a).dot(d - a) / 6.0;
 }
-
-// Radius of every node (kNodes) or edge (kEdges) end, in cell units.
-std::array<double, 2> edge_radii(const WireNetwork& wire, int e, double to_units) {
-  if (wire.thickness_on == ThicknessOn::kNodes)
-    return {0.5 * wire.thickness_mm[wire.edges[e][0]] * to_units, 0.5 * wire.thickness_mm[wire.edges[e][1]] * to_units};
-  const double r = 0.5 * wire.thickness_mm[e] * to_units;
-  return {r, r};
-}
-
-// Bars binned on a grid over a box: a point's distance is the minimum over its bin's bars,
-// capped at `cap`. A bar is in every bin its bounding box, grown by its radius and the cap,
-// touches, so within `cap` of the surface the value is the exact distance (continuous).
-class StrutField {
- public:
-  StrutField(std::vector<Strut> struts, const Vec3& lo, const Vec3& hi, int bins, double cap)
-      : struts_(std::move(struts)), lo_(lo), bins_(bins), cap_(cap) {
-    cell_ = (hi - lo) / bins;
-    lists_.resize(static_cast<size_t>(bins) * bins * bins);
-    for (int s = 0; s < static_cast<int>(struts_.size()); ++s) {
-      const Strut& st = struts_[s];
-      const double grow = std::max(st.ra, st.rb) + cap;
-      const Vec3 smin = st.a.cwiseMin(st.b).array() - grow;
-      const Vec3 smax = st.a.cwiseMax(st.b).array() + grow;
-      int b0[3], b1[3];
-      bool empty = false;
-      for (int k = 0; k < 3; ++k) {
-        b0[k] = std::max(0, static_cast<int>(std::floor((smin[k] - lo_[k]) / cell_[k])));
-        b1[k] = std::min(bins - 1, static_cast<int>(std::floor((smax[k] - lo_[k]) / cell_[k])));
-        if (b0[k] > b1[k]) empty = true;
-      }
-      if (empty) continue;
-      for (int i = b0[0]; i <= b1[0]; ++i)
-        for (int j = b0[1]; j <= b1[1]; ++j)
-          for (int k = b0[2]; k <= b1[2]; ++k) lists_[(static_cast<size_t>(i) * bins + j) * bins + k].push_back(s);
-    }
-  }
-
-  double operator()(const Vec3& p) const {
-    int b[3];
-    for (int k = 0; k < 3; ++k)
-      b[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_[k])), 0, bins_ - 1);
-    double d = cap_;
-    for (int s : lists_[(static_cast<size_t>(b[0]) * bins_ + b[1]) * bins_ + b[2]])
-      d = std::min(d, round_cone_distance(p, struts_[s]));
-    return d;
-  }
-
- private:
-  std::vector<Strut> struts_;
-  Vec3 lo_, cell_;
-  int bins_;
-  double cap_;
-  std::vector<std::vector<int>> lists_;
-};
 
 // Root of f(t) = field(a + t (b − a)) on [0, 1] with f(0), f(1) of opposite signs: Illinois
 // false position (superlinear, keeps the bracket).
@@ -103,27 +51,6 @@ double find_crossing(const Field& field, const Vec3& a, const Vec3& b, double fa
 std::uint64_t pair_key(int a, int b) {
   if (a > b) std::swap(a, b);
   return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
-}
-
-// Exact coordinates as a hash key (−0 folded onto +0).
-struct ExactKey {
-  std::array<std::uint64_t, 3> bits;
-  bool operator==(const ExactKey& o) const { return bits == o.bits; }
-};
-struct ExactKeyHash {
-  size_t operator()(const ExactKey& k) const {
-    std::uint64_t h = 1469598103934665603ull;
-    for (std::uint64_t b : k.bits) h = (h ^ b) * 1099511628211ull ^ (b >> 29);
-    return static_cast<size_t>(h);
-  }
-};
-ExactKey exact_key(const Vec3& p) {
-  ExactKey k{};
-  for (int a = 0; a < 3; ++a) {
-    const double v = p[a] + 0.0;
-    std::memcpy(&k.bits[a], &v, sizeof v);
-  }
-  return k;
 }
 
 void check_symmetric(const WireNetwork& wire, double tol) {
@@ -206,148 +133,8 @@ double tet_dihedral_extremes(const Vec3* p, double& lo, double& hi) {
   return lo;
 }
 
-// Bounded connected pieces of {phi >= 0} on the periodic n³ corner grid (6-neighbours).
-int count_enclosed_voids(const std::vector<double>& phi, int n) {
-  const auto at = [n](int i, int j, int k) { return (static_cast<size_t>(i) * n + j) * n + k; };
-  std::vector<std::array<int, 3>> lift(phi.size());
-  std::vector<char> seen(phi.size(), 0);
-  int enclosed = 0;
-  std::vector<size_t> queue;
-  for (size_t s = 0; s < phi.size(); ++s) {
-    if (seen[s] || phi[s] < 0) continue;
-    bool percolates = false;
-    queue.assign(1, s);
-    seen[s] = 1;
-    lift[s] = {static_cast<int>(s / (static_cast<size_t>(n) * n)), static_cast<int>((s / n) % n), static_cast<int>(s % n)};
-    for (size_t q = 0; q < queue.size(); ++q) {
-      const std::array<int, 3> l = lift[queue[q]];
-      for (int a = 0; a < 3; ++a)
-        for (int d = -1; d <= 1; d += 2) {
-          std::array<int, 3> m = l;
-          m[a] += d;
-          const int i = ((m[0] % n) + n) % n, j = ((m[1] % n) + n) % n, k = ((m[2] % n) + n) % n;
-          const size_t id = at(i, j, k);
-          if (phi[id] < 0) continue;
-          if (seen[id]) {
-            if (lift[id] != m) percolates = true;
-            continue;
-          }
-          seen[id] = 1;
-          lift[id] = m;
-          queue.push_back(id);
-        }
-    }
-    if (!percolates) ++enclosed;
-  }
-  return enclosed;
-}
-
-// Edges not shared by exactly one face in each direction, and vertices whose faces do not form a
-// single fan. Fills `check` and/or lists the vertices of every defect in `bad`.
-void surface_defects(const Mesh& surface, SurfaceCheck* check, std::vector<int>* bad) {
-  SurfaceCheck c;
-  std::unordered_map<std::uint64_t, int> directed;  // (u, v) → count
-  directed.reserve(surface.faces.size() * 3);
-  for (const Tri& f : surface.faces)
-    for (int k = 0; k < 3; ++k)
-      ++directed[(static_cast<std::uint64_t>(f[k]) << 32) | static_cast<std::uint32_t>(f[(k + 1) % 3])];
-  std::vector<char> flagged(surface.positions.size(), 0);
-  for (const auto& [key, count] : directed) {
-    const std::uint64_t u = key >> 32, v = key & 0xffffffffu;
-    const auto it = directed.find((v << 32) | u);
-    const int back = it == directed.end() ? 0 : it->second;
-    if (back != 0 && count == 1 && back == 1) continue;
-    if (back == 0) ++c.boundary_edges;
-    else ++c.non_manifold_edges;
-    flagged[u] = flagged[v] = 1;
-  }
-  // One fan per vertex: the link edges (next → previous corner) must form a single cycle.
-  std::vector<std::vector<std::pair<int, int>>> link(surface.positions.size());
-  for (const Tri& f : surface.faces)
-    for (int k = 0; k < 3; ++k) link[f[k]].push_back({f[(k + 1) % 3], f[(k + 2) % 3]});
-  for (size_t vi = 0; vi < link.size(); ++vi) {
-    const auto& l = link[vi];
-    if (l.empty()) continue;
-    std::unordered_map<int, int> next;
-    bool non_manifold = false;
-    for (const auto& [a, b] : l)
-      if (!next.emplace(a, b).second) non_manifold = true;
-    if (!non_manifold) {
-      int steps = 0, x = l[0].first;
-      do {
-        const auto it = next.find(x);
-        if (it == next.end()) {
-          non_manifold = true;
-          break;
-        }
-        x = it->second;
-        ++steps;
-      } while (x != l[0].first && steps <= static_cast<int>(l.size()));
-      if (steps != static_cast<int>(l.size())) non_manifold = true;
-    }
-    if (non_manifold) {
-      ++c.non_manifold_vertices;
-      flagged[vi] = 1;
-    }
-  }
-  c.closed = c.boundary_edges == 0 && c.non_manifold_edges == 0;
-  c.manifold = c.non_manifold_edges == 0 && c.non_manifold_vertices == 0;
-  for (const Tri& f : surface.faces)
-    c.volume += surface.positions[f[0]].dot(surface.positions[f[1]].cross(surface.positions[f[2]])) / 6.0;
-  if (check) *check = c;
-  if (bad)
-    for (size_t v = 0; v < flagged.size(); ++v)
-      if (flagged[v]) bad->push_back(static_cast<int>(v));
-}
-
 }  // namespace
 
-double round_cone_distance(const Vec3& p, const Strut& s) {
-  // In the half-plane (u along the axis from a, v ≥ 0 the distance from it), the hull of the two
-  // circles is bounded by the common tangent with unit normal n = (sin α, cos α),
-  // sin α = (ra − rb)/L. Along the tangent direction (cos α, −sin α) the tangent points sit at
-  // 0 (on circle a) and L cos α (on circle b); before and after them the nearest boundary point
-  // is on a sphere.
-  const Vec3 d = s.b - s.a;
-  const double length = d.norm();
-  const Vec3 pa = p - s.a;
-  if (!(length > 1e-12) || std::abs(s.ra - s.rb) >= length)
-    return std::min(pa.norm() - s.ra, (p - s.b).norm() - s.rb);
-  const Vec3 e = d / length;
-  const double u = pa.dot(e);
-  const double v = (pa - u * e).norm();
-  const double sin_a = (s.ra - s.rb) / length;
-  const double cos_a = std::sqrt(std::max(0.0, 1.0 - sin_a * sin_a));
-  const double t = u * cos_a - v * sin_a;
-  if (t < 0) return pa.norm() - s.ra;
-  if (t > length * cos_a) return (p - s.b).norm() - s.rb;
-  return u * sin_a + v * cos_a - s.ra;
-}
-
-std::vector<Strut> wire_struts(const WireNetwork& wire) {
-  const size_t expected = wire.thickness_on == ThicknessOn::kNodes ? wire.positions.size() : wire.edges.size();
-  if (wire.thickness_mm.size() != expected) throw InputError("wire network has no thicknesses");
-  if (!(wire.cell_size_mm > 0)) throw InputError("wire network has no cell size");
-  const double to_units = 2.0 / wire.cell_size_mm;
-  std::vector<Strut> out;
-  for (int e = 0; e < static_cast<int>(wire.edges.size()); ++e) {
-    const auto r = edge_radii(wire, e, to_units);
-    const Strut base{wire.positions[wire.edges[e][0]], wire.positions[wire.edges[e][1]], r[0], r[1]};
-    const double grow = std::max(r[0], r[1]);
-    for (int i = -1; i <= 1; ++i)
-      for (int j = -1; j <= 1; ++j)
-        for (int k = -1; k <= 1; ++k) {
-          const Vec3 t(2.0 * i, 2.0 * j, 2.0 * k);
-          Strut s{base.a + t, base.b + t, base.ra, base.rb};
-          const Vec3 lo = s.a.cwiseMin(s.b).array() - grow, hi = s.a.cwiseMax(s.b).array() + grow;
-          if ((lo.array() < 1.0).all() && (hi.array() > -1.0).all()) out.push_back(s);
-        }
-  }
-  return out;
-}
-
-// Isosurface stuffing of the material in the base tetrahedron T at one resolution, for the
-// distance field shifted by an offset (the material is {field < offset}).
 class BaseMesher {
  public:
   BaseMesher(int n, const StrutField& field, const CellMeshOptions& options)
@@ -697,7 +484,7 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
     if (tets.empty()) throw InputError("the bars leave the cell empty at this resolution");
 
     // The 48 mirror images, merged by exact coordinates; origin = the T vertex of each node.
-    std::unordered_map<ExactKey, int, ExactKeyHash> node_of;
+    PointIndex node_of(0.0);  // exact coordinates (−0 = +0)
     std::vector<Vec3> nodes;
     std::vector<int> origin;
     std::vector<int> map(pos.size());
@@ -712,12 +499,11 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
           int& id = map[t[q]];
           if (id < 0) {
             const Vec3 p = apply_symmetry(g, pos[t[q]]);
-            const auto [it, fresh] = node_of.emplace(exact_key(p), static_cast<int>(nodes.size()));
-            if (fresh) {
+            id = node_of.insert(p);
+            if (id == static_cast<int>(nodes.size())) {
               nodes.push_back(p);
               origin.push_back(t[q]);
             }
-            id = it->second;
           }
           out[q] = id;
         }
@@ -730,16 +516,13 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
 
     // Boundary surface: the faces of one tet only.
     cell.surface = Mesh{};
-    std::unordered_map<ExactKey, std::pair<int, Tri>, ExactKeyHash> faces;  // sorted ids → (count, outward face)
+    std::unordered_map<FaceKey, std::pair<int, Tri>, FaceKeyHash> faces;  // sorted ids → (count, outward face)
     faces.reserve(cell.tets.tets.size() * 3);
     for (const auto& t : cell.tets.tets) {
       constexpr int f[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
       for (const auto& fi : f) {
         const Tri tri{t[fi[0]], t[fi[1]], t[fi[2]]};
-        std::array<int, 3> k{tri[0], tri[1], tri[2]};
-        std::sort(k.begin(), k.end());
-        const ExactKey key{{static_cast<std::uint64_t>(k[0]), static_cast<std::uint64_t>(k[1]), static_cast<std::uint64_t>(k[2])}};
-        ++faces.emplace(key, std::make_pair(0, tri)).first->second.first;
+        ++faces.emplace(FaceKey::of(tri), std::make_pair(0, tri)).first->second.first;
       }
     }
     std::vector<int> used(cell.tets.nodes.size(), -1), surface_node;
@@ -784,139 +567,6 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   cell.volume_fraction = volume / std::pow(cell.cell_size_mm, 3);
   report(1.0);
   return cell;
-}
-
-SurfaceCheck check_surface(const Mesh& surface) {
-  SurfaceCheck c;
-  surface_defects(surface, &c, nullptr);
-  return c;
-}
-
-std::string TilingConnectivity::describe() const {
-  if (connected()) return "";
-  if (pieces != 1) return "the material is " + std::to_string(pieces) + " separate pieces in every cell";
-  if (rank < 3)
-    return std::string("the material of neighbouring cells does not connect (") +
-           (rank == 0 ? "floating pieces" : rank == 1 ? "separate rods" : "separate layers") + ")";
-  return "the tiling is " + std::to_string(index) + " interpenetrating networks that never touch";
-}
-
-TilingConnectivity material_connectivity(const CellMesh& cell) {
-  const auto& nodes = cell.tets.nodes;
-  const int n = static_cast<int>(nodes.size());
-  const double s = cell.cell_size_mm, tol = 1e-9 * s;
-  // Torus classes: coordinates on the max faces fold onto the min faces; shift = which folded.
-  PointIndex index(tol);
-  std::vector<int> cls(n);
-  std::vector<std::array<int, 3>> shift(n);
-  for (int v = 0; v < n; ++v) {
-    Vec3 p = nodes[v];
-    for (int a = 0; a < 3; ++a) {
-      shift[v][a] = p[a] > s - tol ? 1 : 0;
-      if (shift[v][a]) p[a] -= s;
-    }
-    cls[v] = index.insert(p);
-  }
-  const int nc = index.size();
-  // Class graph from the tet edges, each with the lattice offset it crosses.
-  std::vector<std::vector<std::pair<int, std::array<int, 3>>>> adj(nc);
-  for (const auto& t : cell.tets.tets)
-    for (int q = 0; q < 4; ++q)
-      for (int r = q + 1; r < 4; ++r) {
-        const int u = t[q], v = t[r];
-        std::array<int, 3> d;
-        for (int a = 0; a < 3; ++a) d[a] = shift[v][a] - shift[u][a];
-        adj[cls[u]].push_back({cls[v], d});
-        adj[cls[v]].push_back({cls[u], {-d[0], -d[1], -d[2]}});
-      }
-  TilingConnectivity out;
-  std::vector<char> seen(nc, 0);
-  std::vector<std::array<int, 3>> lift(nc);
-  std::vector<std::array<long long, 3>> periods;
-  std::vector<int> queue;
-  for (int start = 0; start < nc; ++start) {
-    if (seen[start] || adj[start].empty()) continue;
-    ++out.pieces;
-    seen[start] = 1;
-    lift[start] = {0, 0, 0};
-    queue.assign(1, start);
-    for (size_t q = 0; q < queue.size(); ++q) {
-      const int u = queue[q];
-      for (const auto& [v, d] : adj[u]) {
-        const std::array<int, 3> want{lift[u][0] + d[0], lift[u][1] + d[1], lift[u][2] + d[2]};
-        if (!seen[v]) {
-          seen[v] = 1;
-          lift[v] = want;
-          queue.push_back(v);
-        } else if (out.pieces == 1 && want != lift[v]) {
-          const std::array<long long, 3> p{want[0] - lift[v][0], want[1] - lift[v][1], want[2] - lift[v][2]};
-          if (std::find(periods.begin(), periods.end(), p) == periods.end()) periods.push_back(p);
-        }
-      }
-    }
-  }
-  // Rank and index of the period lattice: the gcd of all 3×3 minors is its index when nonzero.
-  const auto det = [](const auto& a, const auto& b, const auto& c) {
-    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
-  };
-  long long g = 0;
-  const size_t np = periods.size();
-  for (size_t i = 0; i < np; ++i)
-    for (size_t j = i + 1; j < np; ++j)
-      for (size_t k = j + 1; k < np; ++k) g = std::gcd(g, std::llabs(det(periods[i], periods[j], periods[k])));
-  if (g != 0) {
-    out.rank = 3;
-    out.index = static_cast<int>(g);
-  } else {
-    // Rank 2 if two periods are independent, 1 if any period, else 0.
-    bool two = false;
-    for (size_t i = 0; i < np && !two; ++i)
-      for (size_t j = i + 1; j < np && !two; ++j) {
-        const auto& a = periods[i];
-        const auto& b = periods[j];
-        two = a[1] * b[2] != a[2] * b[1] || a[0] * b[2] != a[2] * b[0] || a[0] * b[1] != a[1] * b[0];
-      }
-    out.rank = two ? 2 : (np > 0 ? 1 : 0);
-  }
-  return out;
-}
-
-Mesh tile_surface(const CellMesh& cell, int nx, int ny, int nz) {
-  const double s = cell.cell_size_mm;
-  PointIndex index(1e-9 * s);
-  std::vector<Tri> faces;
-  faces.reserve(cell.surface.faces.size() * nx * ny * nz);
-  std::vector<int> map(cell.surface.positions.size());
-  for (int i = 0; i < nx; ++i)
-    for (int j = 0; j < ny; ++j)
-      for (int k = 0; k < nz; ++k) {
-        const Vec3 shift(i * s, j * s, k * s);
-        for (size_t v = 0; v < map.size(); ++v) map[v] = index.insert(cell.surface.positions[v] + shift);
-        for (const Tri& f : cell.surface.faces) faces.push_back({map[f[0]], map[f[1]], map[f[2]]});
-      }
-  // Faces shared by two cells appear twice (once per side): drop both.
-  std::unordered_map<ExactKey, int, ExactKeyHash> count;
-  const auto key = [](const Tri& f) {
-    std::array<int, 3> s{f[0], f[1], f[2]};
-    std::sort(s.begin(), s.end());
-    return ExactKey{{static_cast<std::uint64_t>(s[0]), static_cast<std::uint64_t>(s[1]), static_cast<std::uint64_t>(s[2])}};
-  };
-  for (const Tri& f : faces) ++count[key(f)];
-  Mesh out;
-  std::vector<int> used(index.size(), -1);
-  for (const Tri& f : faces) {
-    if (count[key(f)] != 1) continue;
-    Tri g = f;
-    for (int& v : g) {
-      if (used[v] < 0) {
-        used[v] = static_cast<int>(out.positions.size());
-        out.positions.push_back(index.points()[v]);
-      }
-      v = used[v];
-    }
-    out.faces.push_back(g);
-  }
-  return out;
 }
 
 }  // namespace fabkit::texture

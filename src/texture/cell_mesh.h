@@ -27,25 +27,10 @@
 
 #include "core/mesh.h"
 #include "texture/pattern.h"
+#include "texture/strut_field.h"
 #include "texture/tet_mesh.h"
 
 namespace fabkit::texture {
-
-//! A bar: the convex hull of the spheres (a, ra) and (b, rb). Cell units.
-struct Strut {
-  Vec3 a, b;
-  double ra = 0.0, rb = 0.0;
-};
-
-//! Signed distance from p to a round cone (negative inside; exact outside, a lower bound on
-//! the depth inside).
-double round_cone_distance(const Vec3& p, const Strut& s);
-
-//! The bars of a wire network in cell units (radius = thickness/2 scaled to cell units at the
-//! network's cell_size_mm), with its periodic images that reach into the cell. InputError if
-//! the network has no thicknesses.
-std::vector<Strut> wire_struts(const WireNetwork& wire);
-
 struct CellMeshOptions {
   //! Grid intervals across the cell (even; the cell is 2 cell units wide). 0 = automatic: the
   //! smallest even number with spacing ≤ (thinnest radius) / cells_per_radius, at least 8.
@@ -93,37 +78,5 @@ struct CellMesh {
 //! Inflates and meshes a wire network. Throws InputError if the network is not O_h-symmetric,
 //! lacks thicknesses, or yields no material.
 CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options = {});
-
-//! Closedness of a triangle surface (each edge in exactly two faces, opposite directions) and
-//! manifoldness at vertices (one fan per vertex).
-struct SurfaceCheck {
-  bool closed = false;
-  bool manifold = false;
-  int boundary_edges = 0;
-  int non_manifold_edges = 0;
-  int non_manifold_vertices = 0;
-  double volume = 0.0;  //!< by the divergence theorem (meaningful when closed)
-};
-SurfaceCheck check_surface(const Mesh& surface);
-
-//! Connectivity of the material of the infinite tiling. The cell's material is a set of pieces
-//! on the torus (opposite-face nodes are one node); a piece connects to its own translates by
-//! the period vectors met along its cycles. The tiling is one connected solid iff there is one
-//! piece and its period vectors generate the whole lattice Z³ (rank 3, index 1): rank < 3 means
-//! floating blobs, rods or layers that do not touch in some direction; index k > 1 means k
-//! interpenetrating networks that never touch.
-struct TilingConnectivity {
-  int pieces = 0;  //!< pieces on the torus
-  int rank = 0;    //!< rank of the period lattice of the first piece
-  int index = 0;   //!< its index in Z³ when rank = 3 (1 = every translate is reached)
-  bool connected() const { return pieces == 1 && rank == 3 && index == 1; }
-  std::string describe() const;  //!< "", or what is wrong, for messages
-};
-TilingConnectivity material_connectivity(const CellMesh& cell);
-
-//! The closed surface of an nx × ny × nz block of cells: the cells' surfaces side by side, with
-//! the faces shared by neighbouring cells removed (possible because opposite faces of a cell have
-//! identical triangulations). mm, block corner at the origin.
-Mesh tile_surface(const CellMesh& cell, int nx, int ny, int nz);
 
 }  // namespace fabkit::texture

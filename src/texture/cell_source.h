@@ -9,6 +9,7 @@
 
 #include "core/progress.h"
 #include "core/report.h"
+#include "texture/cell_checks.h"
 #include "texture/cell_mesh.h"
 #include "texture/pattern.h"
 

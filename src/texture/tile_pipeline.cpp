@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/io/mesh_io.h"
+#include "texture/tiling.h"
 
 namespace fabkit::texture {
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <set>
 
 #include "core/error.h"
 #include "core/shapes.h"
@@ -115,20 +116,29 @@ TEST(Vents, TwoBumpsHaveTwoMaximaAndShakingMergesThem) {
   EXPECT_THROW(analysis.shaking_cover(Vec3::UnitZ(), maxima, 2.0), InputError);
 }
 
-TEST(Vents, ShakingNeverNeedsMoreVents) {
+// The cover is a set of the direction's maxima, at least one and at most all of them; near +z the
+// 60° cone lets the air of one bump cross the saddle to the other, so one vent serves both.
+TEST(Vents, ShakingCoverPicksDistinctMaximaAndMergesTheBumpsNearUp) {
   const Mesh m = two_bumps();
   const HeightAnalysis analysis(m);
-  for (const Vec3& up : sphere_directions(4)) {
+  int near_up = 0;
+  for (const Vec3& up : sphere_directions(40)) {
     const auto maxima = analysis.maxima(up);
-    std::size_t previous = maxima.size();
+    ASSERT_GE(maxima.size(), 1u);
     for (double deg : {0.0, 10.0, 60.0}) {
       const auto kept = analysis.shaking_cover(up, maxima, deg * std::numbers::pi / 180);
+      const std::set<int> distinct(kept.begin(), kept.end());
+      EXPECT_EQ(distinct.size(), kept.size());
       EXPECT_GE(kept.size(), 1u);
       EXPECT_LE(kept.size(), maxima.size());
-      EXPECT_LE(kept.size(), previous + 1);  // greedy: not monotone in theory, nearly in practice
-      previous = kept.size();
+      for (int k : kept) EXPECT_TRUE(k >= 0 && k < static_cast<int>(maxima.size())) << k;
+      if (deg == 60.0 && up.z() > std::cos(20 * std::numbers::pi / 180)) {
+        EXPECT_EQ(kept.size(), 1u) << "up " << up.transpose();
+        ++near_up;
+      }
     }
   }
+  EXPECT_GE(near_up, 1);
 }
 
 // S_v straight from §4.3.1, by a plain search: the vertices connected to v above its downward

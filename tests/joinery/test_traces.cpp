@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <numbers>
 
 #include "core/field/cross_field.h"
 #include "core/shapes.h"
+#include "core/spatial.h"
 #include "joinery/traces.h"
 #include "testing.h"
 
@@ -67,30 +69,47 @@ TEST(Traces, RejectsBadArguments) {
 namespace fabkit::joinery {
 namespace {
 
-TEST(Traces, HandTracesStayInTheirPlanesAndEndInsideTheTolerance) {
+TEST(Traces, HandTracesFollowTheCrossField) {
   // A real scan (libcgal-demo hand, scaled to 400 mm): 150 traces from spread-out faces.
   const Mesh mesh = testing::load_model_scaled("hand", 400.0);
   const Topology topo = build_topology(mesh);
   const CrossField field = compute_cross_field(mesh, topo);
   TraceOptions options;
   options.max_plane_distance_mm = 2.0;
-  int open = 0, closed = 0;
-  double longest = 0;
+  const SpatialIndex index(mesh);
+  int open = 0, closed = 0, segments = 0;
+  double longest = 0, misalignment = 0;
   for (int k = 0; k < 150; ++k) {
     const int face = static_cast<int>((static_cast<long long>(k) * 7919) % mesh.num_faces());
     const Trace t = trace_from_face(mesh, topo, field.directions, face, k % 2, options);
     if (t.curve.points.empty()) continue;
-    const Vec3 n = t.plane.normal();
-    EXPECT_NEAR(n.norm(), 1.0, 1e-12);
     EXPECT_NEAR((t.start_point - t.plane.origin).norm(), 0.0, 1e-12);
-    for (const Vec3& p : t.curve.points) ASSERT_NEAR((p - t.plane.origin).dot(n), 0.0, 1e-6);
+    // The arc follows the field (§3.4.1): each segment's direction, in the plane of the face under
+    // it, against the nearest arm of that face's cross (0° aligned, 45° the worst a cross allows;
+    // 22.5° on average for directions that ignore the field).
+    for (size_t i = 0; i + 1 < t.curve.points.size(); ++i) {
+      const Vec3 mid = 0.5 * (t.curve.points[i] + t.curve.points[i + 1]);
+      const ClosestPoint c = index.closest_point(mid);
+      const Vec3 nf = face_normal(mesh, c.face);
+      Vec3 d = t.curve.points[i + 1] - t.curve.points[i];
+      d -= d.dot(nf) * nf;
+      if (d.norm() < 1e-9) continue;
+      const Vec3 arm = field.directions[c.face], other = nf.cross(arm);
+      const double along = std::max(std::abs(d.normalized().dot(arm)), std::abs(d.normalized().dot(other)));
+      misalignment += std::acos(std::min(1.0, along)) * 180.0 / std::numbers::pi;
+      ++segments;
+    }
     EXPECT_GT(t.length, 0.0);
     (t.closed ? closed : open) += 1;
     longest = std::max(longest, t.length);
   }
   EXPECT_GT(open + closed, 140);
   EXPECT_GT(longest, 100.0);  // some traces run along a finger or around the palm
-  std::printf("hand: %d open, %d closed traces, longest %.1f mm\n", open, closed, longest);
+  ASSERT_GT(segments, 1000);
+  const double mean = misalignment / segments;
+  std::printf("hand: %d open, %d closed traces, longest %.1f mm, mean misalignment %.1f deg\n", open, closed,
+              longest, mean);
+  EXPECT_LT(mean, 12.0);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@ FABKIT_DATA_DIR and FABKIT_SOURCE_DIR set; uses Debian's python3-numpy and pytho
 import json
 import os
 import subprocess
+import sys
 import threading
 import time
 
@@ -20,16 +21,10 @@ SOURCE = os.environ["FABKIT_SOURCE_DIR"]
 SPHERE = os.path.join(DATA, "sphere.off")
 CROSS = os.path.join(SOURCE, "examples", "patterns", "cross.json")
 
-# What two runs never repeat: timings, memory, the commit, the command line.
-VOLATILE = ("seconds", "peak_memory_mib", "git_commit", "command_line")
-
-
-def strip(value):
-    if isinstance(value, dict):
-        return {k: strip(v) for k, v in value.items() if not any(word in k for word in VOLATILE)}
-    if isinstance(value, list):
-        return [strip(v) for v in value]
-    return value
+# What two runs never repeat (timings, memory, the commit, the command line) is left out of the
+# comparisons, as scripts/compare_outputs.py does for whole output trees.
+sys.path.insert(0, os.path.join(SOURCE, "scripts"))
+from compare_outputs import strip  # noqa: E402
 
 
 def cli(*args):

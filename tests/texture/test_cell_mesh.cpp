@@ -11,7 +11,9 @@
 
 #include "core/error.h"
 #include "core/validate.h"
+#include "texture/cell_checks.h"
 #include "texture/cell_mesh.h"
+#include "texture/tiling.h"
 #include "texture/elasticity.h"
 #include "texture/enumerate.h"
 #include "texture/tet_homogenize.h"
