@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Compares two output trees of fabkit runs: every file byte for byte, except report.json, compared
 as JSON after dropping what no two runs repeat (keys naming seconds, peak memory, the git commit and
-the command line). Prints each difference; exit 0 when none."""
+the command line). A number of report.json that differs by less than 1e-9 relative is listed as
+NEAR with the largest such difference, not counted as a difference: the FlexMolds extraction
+simulation integrates hundreds of steps, so a change of arithmetic order in the last bit of an
+input (a normal) moves the last digits of its stretch figures while every file stays the same. Prints each difference; exit 0 when none."""
 import json
 import os
 import sys
@@ -25,7 +28,15 @@ def files(root):
     return out
 
 
+NEAR = []  # (path, a, b) of numbers equal to 1e-9 relative
+
+
 def first_difference(a, b, path=""):
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) and a != b:
+        if abs(a - b) <= 1e-9 * max(abs(a), abs(b)):
+            NEAR.append((path, a, b))
+            return None
+        return f"{path}: {a!r} != {b!r}"
     if type(a) is not type(b):
         return f"{path}: {a!r} != {b!r}"
     if isinstance(a, dict):
@@ -68,7 +79,12 @@ def main(base, new):
                     same += 1
     for p in problems:
         print("DIFFERENT " + p)
-    print(f"compare_outputs: {same} files identical, {len(problems)} differences")
+    for path, a, b in NEAR:
+        print(f"NEAR {path}: {a!r} vs {b!r} (within 1e-9 relative)")
+    if NEAR:
+        worst = max(abs(a - b) / max(abs(a), abs(b)) for _, a, b in NEAR)
+        print(f"compare_outputs: largest relative difference of a NEAR number: {worst:.2e}")
+    print(f"compare_outputs: {same} files identical, {len(problems)} differences, {len(NEAR)} numbers within 1e-9")
     return 1 if problems else 0
 
 

@@ -6,7 +6,7 @@ function(fabkit_core_part name)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen fabkit_options)
 endfunction()
 
-fabkit_core_part(fabkit_core_base mesh.cpp point_index.cpp oriented_box.cpp rigid_fit.cpp shapes.cpp sparse.cpp units.cpp progress.cpp report.cpp output.cpp version.cpp)
+fabkit_core_part(fabkit_core_base mesh.cpp point_index.cpp pseudonormals.cpp oriented_box.cpp rigid_fit.cpp shapes.cpp sparse.cpp units.cpp progress.cpp report.cpp output.cpp version.cpp)
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS
   "FABKIT_VERSION=\"${PROJECT_VERSION}\";FABKIT_GIT_COMMIT=\"${FABKIT_GIT_COMMIT}\"")
 target_link_libraries(fabkit_core_base PRIVATE CHOLMOD::CHOLMOD nlohmann_json::nlohmann_json fmt::fmt ${CMAKE_DL_LIBS})

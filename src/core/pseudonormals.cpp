@@ -1,5 +1,6 @@
 #include "core/pseudonormals.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fabkit {
@@ -26,9 +27,9 @@ Pseudonormals::Pseudonormals(const Mesh& mesh, const Topology& topology) : mesh_
     for (int k = 0; k < 3; ++k) {
       edge_[topology.face_edges[f][k]] += n;
       const Vec3& p = mesh.positions[mesh.faces[f][k]];
-      const Vec3 e1 = mesh.positions[mesh.faces[f][(k + 1) % 3]] - p;
-      const Vec3 e2 = mesh.positions[mesh.faces[f][(k + 2) % 3]] - p;
-      vertex_[mesh.faces[f][k]] += std::atan2(e1.cross(e2).norm(), e1.dot(e2)) * n;
+      const Vec3 e1 = (mesh.positions[mesh.faces[f][(k + 1) % 3]] - p).normalized();
+      const Vec3 e2 = (mesh.positions[mesh.faces[f][(k + 2) % 3]] - p).normalized();
+      vertex_[mesh.faces[f][k]] += std::acos(std::clamp(e1.dot(e2), -1.0, 1.0)) * n;
     }
   }
   for (Vec3& n : edge_) n.normalize();

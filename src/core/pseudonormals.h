@@ -19,8 +19,9 @@ std::array<double, 3> barycentric(const Vec3& q, const Vec3& a, const Vec3& b, c
 class Pseudonormals {
  public:
   //! `topology` = build_topology(mesh). Face normals are unit (zero for degenerate faces); vertex
-  //! normals are the sums of the incident face normals weighted by the face's angle at the vertex,
-  //! edge normals the sums of the two face normals, both normalized.
+  //! normals are the sums of the incident face normals weighted by the face's angle at the vertex
+  //! (acos of the unit edges' dot product), edge normals the sums of the two face normals, both
+  //! normalized. The vertex normals double as smooth normals (interpolated over faces).
   Pseudonormals(const Mesh& mesh, const Topology& topology);
 
   const std::vector<Vec3>& face() const { return face_; }

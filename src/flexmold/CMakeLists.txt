@@ -9,7 +9,7 @@ target_sources(fabkit_flexmold PRIVATE cast_object.cpp shell_sim.cpp extraction_
 target_sources(fabkit_flexmold PRIVATE vents.cpp)
 # The solid: CGAL in offset_surface_cgal.cpp (Mesh_3), cut_prisms_cgal.cpp (hulls) and
 # mold_booleans_cgal.cpp (corefinement) only.
-target_sources(fabkit_flexmold PRIVATE object_field.cpp offset_surface_cgal.cpp cut_prisms_cgal.cpp vent_channels.cpp
+target_sources(fabkit_flexmold PRIVATE offset_surface_cgal.cpp cut_prisms_cgal.cpp vent_channels.cpp
                                        mold_booleans_cgal.cpp mold_solid.cpp)
 target_sources(fabkit_flexmold PRIVATE remesh_cgal.cpp)
 target_sources(fabkit_flexmold PRIVATE cut_optimizer.cpp)
