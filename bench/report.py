@@ -2,7 +2,7 @@
 """Turns Google Benchmark JSON files and timed CLI runs into a Markdown section of BENCHMARKS.md.
 
 Usage: report.py RESULTS_DIR FABKIT_BINARY REPETITIONS
-Targets are the figures the issues set; ratio = median / target (below 1 is within target).
+Targets are the project's figures (BENCHMARKS.md head); ratio = median / target (below 1 is within target).
 """
 import json
 import os

@@ -28,10 +28,17 @@ Indices to_numpy(const std::vector<Tri>& faces) {
   return out;
 }
 
-Mesh mesh_from_numpy(const Points& vertices, const Indices& faces) {
-  if (vertices.ndim() != 2 || vertices.shape(1) != 3)
-    throw py::value_error("Mesh: vertices must be an (n, 3) array of floats");
-  if (faces.ndim() != 2 || faces.shape(1) != 3) throw py::value_error("Mesh: faces must be an (m, 3) array of integers");
+Mesh mesh_from_numpy(const py::array& vertices_in, const py::array& faces_in) {
+  if (!vertices_in || !faces_in) throw py::type_error("Mesh: vertices and faces must be arrays");
+  const char vk = vertices_in.dtype().kind(), fk = faces_in.dtype().kind();
+  if (vertices_in.ndim() != 2 || vertices_in.shape(1) != 3 || (vk != 'f' && vk != 'i' && vk != 'u'))
+    throw py::value_error("Mesh: vertices must be an (n, 3) array of numbers");
+  if (faces_in.ndim() != 2 || faces_in.shape(1) != 3 || (fk != 'i' && fk != 'u'))
+    throw py::value_error("Mesh: faces must be an (m, 3) array of integers");
+  // Indices are read as 64-bit so that none wraps into range on the way to int.
+  const Points vertices = Points::ensure(vertices_in);
+  const auto faces = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(faces_in);
+  if (!vertices || !faces) throw py::value_error("Mesh: cannot read the arrays as numbers");
   Mesh mesh;
   const auto v = vertices.unchecked<2>();
   const auto f = faces.unchecked<2>();
@@ -44,11 +51,11 @@ Mesh mesh_from_numpy(const Points& vertices, const Indices& faces) {
   mesh.faces.resize(f.shape(0));
   for (py::ssize_t i = 0; i < f.shape(0); ++i)
     for (int k = 0; k < 3; ++k) {
-      const int index = f(i, k);
+      const long long index = f(i, k);
       if (index < 0 || index >= mesh.num_vertices())
         throw py::value_error("Mesh: face " + std::to_string(i) + " uses vertex " + std::to_string(index) +
                               ", outside [0, " + std::to_string(mesh.num_vertices()) + ")");
-      mesh.faces[i][k] = index;
+      mesh.faces[i][k] = static_cast<int>(index);
     }
   return mesh;
 }
@@ -111,7 +118,8 @@ Mesh mesh_argument(const py::object& mesh) {
   if (py::isinstance<Mesh>(mesh)) return mesh.cast<Mesh>();
   if (py::isinstance<py::tuple>(mesh) || py::isinstance<py::list>(mesh)) {
     const py::sequence pair = mesh;
-    if (pair.size() == 2) return mesh_from_numpy(pair[0].cast<Points>(), pair[1].cast<Indices>());
+    if (pair.size() == 2)
+      return mesh_from_numpy(py::array::ensure(pair[0]), py::array::ensure(pair[1]));
   }
   throw py::type_error("mesh must be a fabkit.Mesh or a (vertices, faces) pair of arrays");
 }
@@ -123,7 +131,7 @@ void bind_common(py::module_& m) {
 
   py::class_<Mesh>(m, "Mesh", "A triangle mesh: vertices (n, 3) float64 and faces (m, 3) int32, counter-clockwise "
                               "seen from outside")
-      .def(py::init([](const Points& vertices, const Indices& faces) { return mesh_from_numpy(vertices, faces); }),
+      .def(py::init([](const py::array& vertices, const py::array& faces) { return mesh_from_numpy(vertices, faces); }),
            py::arg("vertices"), py::arg("faces"))
       .def_property_readonly("vertices", [](const Mesh& mesh) { return to_numpy(mesh.positions); },
                              "Positions, an (n, 3) float64 array (a copy)")

@@ -28,8 +28,9 @@ using Indices = py::array_t<int, py::array::c_style | py::array::forcecast>;
 Points to_numpy(const std::vector<Vec3>& points);
 Points to_numpy(const std::vector<Vec2>& points);
 Indices to_numpy(const std::vector<Tri>& faces);
-//! A Mesh from (n, 3) positions and (m, 3) faces; ValueError for bad shapes or indices.
-Mesh mesh_from_numpy(const Points& vertices, const Indices& faces);
+//! A Mesh from (n, 3) positions (any real or integer dtype) and (m, 3) faces (an integer dtype);
+//! ValueError for bad shapes, dtypes, non-finite coordinates or indices out of range.
+Mesh mesh_from_numpy(const py::array& vertices, const py::array& faces);
 //! A Python list of (k, 3) arrays.
 py::list polylines_to_numpy(const std::vector<std::vector<Vec3>>& lines);
 

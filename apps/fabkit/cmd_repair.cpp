@@ -19,8 +19,7 @@ struct RepairArgs {
 };
 
 bool has_mesh_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = file_extension(path);
   return ext == ".off" || ext == ".obj" || ext == ".ply" || ext == ".stl" || ext == ".3mf" || ext == ".glb";
 }
 

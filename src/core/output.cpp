@@ -1,5 +1,6 @@
 #include "core/output.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -8,7 +9,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
-#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -51,20 +51,28 @@ std::string temp_prefix(const std::string& name) {
   return "." + name + ".tmp-" + std::to_string(getpid()) + "-" + host_tag() + "-";
 }
 
-// The temporary outputs alive in this process, for the signal watcher.
-std::mutex g_live_mutex;
-std::vector<fs::path> g_live;
+// The temporary outputs alive in this process, for the signal watcher. Never destroyed, so that a
+// signal during the static destructors at exit still finds them.
+struct LiveOutputs {
+  std::mutex mutex;
+  std::vector<fs::path> paths;
+};
+LiveOutputs& live() {
+  static LiveOutputs* outputs = new LiveOutputs;
+  return *outputs;
+}
 
 void register_live(const fs::path& p) {
-  std::lock_guard<std::mutex> lock(g_live_mutex);
-  g_live.push_back(p);
+  std::lock_guard<std::mutex> lock(live().mutex);
+  live().paths.push_back(p);
 }
 
 void unregister_live(const fs::path& p) {
-  std::lock_guard<std::mutex> lock(g_live_mutex);
-  for (auto it = g_live.begin(); it != g_live.end(); ++it)
+  std::lock_guard<std::mutex> lock(live().mutex);
+  auto& paths = live().paths;
+  for (auto it = paths.begin(); it != paths.end(); ++it)
     if (*it == p) {
-      g_live.erase(it);
+      paths.erase(it);
       return;
     }
 }
@@ -78,19 +86,31 @@ extern "C" void on_signal(int sig) {
   errno = saved;
 }
 
+// Waits for a signal's byte, removes the unfinished outputs, and ends the process by that signal
+// (default action), so a shell sees it killed by SIGINT and stops a loop as it would for any
+// program; the exit status is 128 + the signal's number.
 void watch_signals() {
   unsigned char sig = 0;
-  while (read(g_signal_pipe[0], &sig, 1) < 0 && errno == EINTR) {
+  for (;;) {
+    const ssize_t n = read(g_signal_pipe[0], &sig, 1);
+    if (n == 1) break;
+    if (n < 0 && errno == EINTR) continue;
+    return;  // the pipe failed: no cleanup to offer
   }
-  std::lock_guard<std::mutex> lock(g_live_mutex);
+  std::lock_guard<std::mutex> lock(live().mutex);
   int removed = 0;
-  for (const fs::path& p : g_live) {
+  for (const fs::path& p : live().paths) {
     std::error_code ec;
     removed += fs::remove_all(p, ec) > 0;
   }
   std::fprintf(stderr, "\nfabkit: interrupted (signal %d); removed %d unfinished output(s)\n", sig, removed);
   std::fflush(stderr);
-  _exit(128 + sig);
+  struct sigaction action = {};
+  action.sa_handler = SIG_DFL;
+  sigemptyset(&action.sa_mask);
+  sigaction(sig, &action, nullptr);
+  kill(getpid(), sig);
+  _exit(128 + sig);  // not reached unless the signal is blocked
 }
 
 }  // namespace
@@ -122,13 +142,18 @@ int remove_stale_outputs(const fs::path& folder) {
 void remove_outputs_on_signals() {
   static std::once_flag once;
   std::call_once(once, [] {
-    if (pipe(g_signal_pipe) != 0) return;
+    if (pipe2(g_signal_pipe, O_CLOEXEC) != 0) return;
     std::thread(watch_signals).detach();
     struct sigaction action = {};
     action.sa_handler = on_signal;
     sigemptyset(&action.sa_mask);
     action.sa_flags = SA_RESTART;
-    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &action, nullptr);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      // A signal the parent set to be ignored (nohup, a background job of a script) stays ignored.
+      struct sigaction previous = {};
+      if (sigaction(sig, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN) continue;
+      sigaction(sig, &action, nullptr);
+    }
   });
 }
 

@@ -52,9 +52,10 @@ class OutputFile {
 };
 
 //! For programs (the CLI calls it first thing): on SIGINT, SIGTERM or SIGHUP, every temporary
-//! output of this process that is not committed yet is removed and the process exits with
-//! 128 + the signal's number, after one line on stderr. The handler only writes to a pipe; a
-//! watcher thread does the removal. Calling it again does nothing.
+//! output of this process that is not committed yet is removed, one line goes to stderr, and the
+//! process ends by that signal (status 128 + its number in a shell). The handler only writes to a
+//! pipe; a watcher thread does the removal. Signals the parent set to be ignored (nohup) stay
+//! ignored. Calling it again does nothing.
 void remove_outputs_on_signals();
 
 //! Removes, in `folder`, the temporary outputs (".NAME.tmp-PID-HOST-XXXXXX[.ext]") that processes

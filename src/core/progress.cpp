@@ -15,16 +15,31 @@ StageLog::Scope::Scope(StageLog& log, std::string name)
 
 StageLog::Scope::~Scope() {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  if (std::uncaught_exceptions() > exceptions_at_start_) {
-    log_.emit(ProgressEvent::Kind::kAbandonStage, 0.0, {});
-  } else {
-    log_.times_.push_back({name_, seconds});
-    log_.emit(ProgressEvent::Kind::kEndStage, 1.0, {});
+  const bool unwinding = std::uncaught_exceptions() > exceptions_at_start_;
+  if (!unwinding) log_.times_.push_back({name_, seconds});
+  try {
+    log_.emit(unwinding ? ProgressEvent::Kind::kAbandonStage : ProgressEvent::Kind::kEndStage, unwinding ? 0.0 : 1.0,
+              {});
+  } catch (...) {
+    if (!unwinding && !log_.pending_) log_.pending_ = std::current_exception();  // a destructor must not throw
   }
   log_.current_.clear();
 }
 
+void StageLog::rethrow_pending() const {
+  if (!pending_) return;
+  const std::exception_ptr e = pending_;
+  pending_ = nullptr;
+  std::rethrow_exception(e);
+}
+
+const std::vector<StageTime>& StageLog::times() const {
+  rethrow_pending();
+  return times_;
+}
+
 void StageLog::emit(ProgressEvent::Kind kind, double fraction, std::string_view text) const {
+  rethrow_pending();
   if (!callback_) return;
   ProgressEvent event;
   event.kind = kind;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <chrono>
+#include <exception>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -29,6 +30,11 @@ struct ProgressEvent {
 
 using ProgressCallback = std::function<void(const ProgressEvent&)>;
 
+//! Wall seconds since `start` (steady clock).
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 //! Wall time of one stage of a pipeline, in the order the stages ran.
 struct StageTime {
   std::string name;
@@ -36,7 +42,10 @@ struct StageTime {
 };
 
 //! The stage log a pipeline keeps while it runs: times its stages (times()) and forwards every
-//! event to the caller's callback (none: silent). Stages do not nest.
+//! event to the caller's callback (none: silent). Stages do not nest. The callback may throw (the
+//! Python bindings' does for Ctrl-C): from an update or message the exception propagates at once;
+//! from a stage's end, which runs in a destructor, it is kept and thrown by the next event or by
+//! times(), so it still ends the pipeline.
 class StageLog {
  public:
   explicit StageLog(ProgressCallback callback = {}) : callback_(std::move(callback)) {}
@@ -67,12 +76,15 @@ class StageLog {
   //! A callback for a sub-algorithm's (fraction, what) progress option.
   std::function<void(double, const std::string&)> detail_callback() const;
 
-  const std::vector<StageTime>& times() const { return times_; }
+  //! The stages timed so far (throws what a stage's end kept, see above).
+  const std::vector<StageTime>& times() const;
 
  private:
   void emit(ProgressEvent::Kind kind, double fraction, std::string_view text) const;
+  void rethrow_pending() const;
 
   ProgressCallback callback_;
+  mutable std::exception_ptr pending_;  // thrown by the callback at a stage's end
   std::string current_;
   std::vector<StageTime> times_;
 };

@@ -53,5 +53,4 @@ const Vec3& Pseudonormals::at(int f, const Vec3& c, double tol) const {
   return face_[f];  // inside the face, or a face too small to tell
 
 }
-
 }  // namespace fabkit

@@ -23,6 +23,8 @@ class Pseudonormals {
   //! (acos of the unit edges' dot product), edge normals the sums of the two face normals, both
   //! normalized. The vertex normals double as smooth normals (interpolated over faces).
   Pseudonormals(const Mesh& mesh, const Topology& topology);
+  Pseudonormals(const Pseudonormals&) = delete;  // keeps references to the mesh and topology
+  Pseudonormals& operator=(const Pseudonormals&) = delete;
 
   const std::vector<Vec3>& face() const { return face_; }
   const std::vector<Vec3>& edge() const { return edge_; }

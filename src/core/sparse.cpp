@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 
 #include <Eigen/CholmodSupport>
+#include <mutex>
 
 #include "core/error.h"
 
@@ -63,20 +64,41 @@ std::string blas_description() {
   return "reference BLAS (or unknown)";
 }
 
+namespace {
+
+// Scopes may overlap (pipelines run from several Python threads): the count set before the
+// first is restored when the last ends.
+struct BlasThreadScopes {
+  std::mutex mutex;
+  int depth = 0;
+  int original = 0;
+};
+BlasThreadScopes& blas_scopes() {
+  static BlasThreadScopes scopes;
+  return scopes;
+}
+
+}  // namespace
+
 ScopedBlasThreads::ScopedBlasThreads(int threads) {
   using GetFn = int (*)();
   using SetFn = void (*)(int);
   auto get = reinterpret_cast<GetFn>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
   auto set = reinterpret_cast<SetFn>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
   if (!get || !set) return;
-  previous_ = get();
+  std::lock_guard<std::mutex> lock(blas_scopes().mutex);
+  if (blas_scopes().depth++ == 0) blas_scopes().original = get();
   set(threads);
+  active_ = true;
 }
 
 ScopedBlasThreads::~ScopedBlasThreads() {
-  if (previous_ <= 0) return;
+  if (!active_) return;
   using SetFn = void (*)(int);
-  if (auto set = reinterpret_cast<SetFn>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(previous_);
+  std::lock_guard<std::mutex> lock(blas_scopes().mutex);
+  if (--blas_scopes().depth > 0) return;
+  if (auto set = reinterpret_cast<SetFn>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    set(blas_scopes().original);
 }
 
 }  // namespace fabkit

@@ -42,7 +42,8 @@ std::string blas_description();
 
 //! Limits OpenBLAS to `threads` threads for the scope (no-op on other BLAS): for callers that run
 //! several factorizations on their own threads, where BLAS threads would oversubscribe the cores.
-//! Process-wide, so not for use while unrelated BLAS work runs concurrently.
+//! Process-wide: scopes may overlap (the count before the first is restored after the last), and
+//! while any is open other BLAS work in the process runs with the latest count.
 class ScopedBlasThreads {
  public:
   explicit ScopedBlasThreads(int threads);
@@ -51,7 +52,7 @@ class ScopedBlasThreads {
   ScopedBlasThreads& operator=(const ScopedBlasThreads&) = delete;
 
  private:
-  int previous_ = 0;
+  bool active_ = false;
 };
 
 }  // namespace fabkit

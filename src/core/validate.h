@@ -40,8 +40,8 @@ struct InfoOptions {
 
 MeshInfo mesh_info(const Mesh& mesh, const InfoOptions& options = {});
 
-//! For algorithms that need a solid: throws InputError "WHAT: not closed (N boundary edges, ...);
-//! repair it first" unless the mesh is closed, manifold and consistently oriented
+//! For algorithms that need a solid: throws InputError "WHAT: not a closed, manifold, consistently
+//! oriented surface (N boundary edges, ...); repair it first" unless the mesh is closed, manifold and consistently oriented
 //! (MeshInfo::watertight) and, with `self_intersections`, free of self-intersections.
 void require_watertight(const Mesh& mesh, const std::string& what, bool self_intersections = false);
 

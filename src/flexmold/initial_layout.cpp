@@ -56,7 +56,7 @@ InitialLayout initial_layout(const Mesh& mesh, const Topology& topology, PatchMe
     o.seed = seed;
     layout = voronoi_patches(mesh, o);
   } else {
-    throw InputError("initial_layout: pick one decomposition (vsa, voronoi or field), not auto");
+    FABKIT_ASSERT(false, "initial_layout: pick one decomposition (vsa, voronoi or field), not auto");
   }
   InitialLayout out;
   out.before_merge = layout.patches;

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "core/spatial.h"
 #include "core/validate.h"
 #include "flexmold/cut_prisms.h"
@@ -23,10 +24,6 @@ namespace fabkit::flexmold {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 ab = b - a;
@@ -104,7 +101,6 @@ OuterParameters outer_parameters(const MoldOptions& options) {
   p.margin = std::max(3 * p.facet_distance, 0.05 * t);
   return p;
 }
-
 
 }  // namespace
 

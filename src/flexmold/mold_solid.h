@@ -6,7 +6,8 @@
 // object exactly; the outer surface is the offset surface at distance `thickness_mm`, meshed by
 // CGAL Mesh_3's restricted-Delaunay facet refinement with its manifold option (closed and
 // manifold by construction, and the same for the same input). Cuts and vent channels
-// are subtracted by corefinement. Everything CGAL lives in mold_solid_cgal.cpp.
+// are subtracted by corefinement. CGAL lives in offset_surface_cgal.cpp, cut_prisms_cgal.cpp and
+// mold_booleans_cgal.cpp; mold_solid.cpp puts the parts together.
 #pragma once
 
 #include <Eigen/Core>

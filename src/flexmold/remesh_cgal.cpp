@@ -30,7 +30,6 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 void drop_short_features(const SurfaceMesh& sm, SurfaceMesh::Property_map<SurfaceMesh::Edge_index, bool>& constrained,
                          double min_length) {
   UnionFind groups(static_cast<int>(sm.number_of_vertices()));
-  const auto find = [&groups](int v) { return groups.find(v); };
   for (auto e : sm.edges())
     if (constrained[e]) groups.unite(static_cast<int>(sm.vertex(e, 0).idx()), static_cast<int>(sm.vertex(e, 1).idx()));
   std::vector<double> length(groups.parent.size(), 0.0);
@@ -38,9 +37,9 @@ void drop_short_features(const SurfaceMesh& sm, SurfaceMesh::Property_map<Surfac
     return std::sqrt(CGAL::squared_distance(sm.point(sm.vertex(e, 0)), sm.point(sm.vertex(e, 1))));
   };
   for (auto e : sm.edges())
-    if (constrained[e]) length[find(static_cast<int>(sm.vertex(e, 0).idx()))] += edge_length(e);
+    if (constrained[e]) length[groups.find(static_cast<int>(sm.vertex(e, 0).idx()))] += edge_length(e);
   for (auto e : sm.edges())
-    if (constrained[e] && length[find(static_cast<int>(sm.vertex(e, 0).idx()))] < min_length) constrained[e] = false;
+    if (constrained[e] && length[groups.find(static_cast<int>(sm.vertex(e, 0).idx()))] < min_length) constrained[e] = false;
 }
 
 // Caps (an angle over 160°) and needles (longest edge over 4 × the shortest): on them the

@@ -15,7 +15,6 @@ namespace fabkit::joinery {
 
 namespace {
 
-
 // Carves out of `region` every point closer than λ to the segment (thesis §3.5.3, Split(s, ℓ)).
 void carve(Slice& slice, const Vec3& a, const Vec3& b, double lambda) {
   const Polygon2 seg = {slice.plane.to_2d(a), slice.plane.to_2d(b)};
@@ -154,19 +153,18 @@ int keep_largest_group(Structure& s) {
   const int n = static_cast<int>(s.slices.size());
   UnionFind groups(n);
   for (const Joint& j : s.joints) groups.unite(j.a, j.b);
-  const auto find = [&groups](int x) { return groups.find(x); };
   std::vector<double> size(n, 0.0);
-  for (int i = 0; i < n; ++i) size[find(i)] += std::abs(signed_area(s.slices[i].region));
+  for (int i = 0; i < n; ++i) size[groups.find(i)] += std::abs(signed_area(s.slices[i].region));
   const int main = n ? static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin()) : 0;
   int dropped = 0;
   for (int i = 0; i < n; ++i)
-    if (find(i) != main && !s.slices[i].region.empty()) {
+    if (groups.find(i) != main && !s.slices[i].region.empty()) {
       s.slices[i].region.clear();
       ++dropped;
     }
   std::vector<Joint> kept;
   for (const Joint& j : s.joints)
-    if (find(j.a) == main) kept.push_back(j);
+    if (groups.find(j.a) == main) kept.push_back(j);
   s.joints = std::move(kept);
   return dropped;
 }

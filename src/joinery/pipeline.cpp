@@ -66,10 +66,6 @@ bool plugs_onto_acyclic(const Structure& structure) {
 
 namespace {
 
-double elapsed(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
-
 // The field method (§3.4–3.6): traces, sampling, optional regularization, splits, slice graph
 // and order. Fills result.structure, result.order and the field stats.
 void field_method(JoineryResult& result, const JoineryOptions& options, double diagonal, const StageLog& log) {
@@ -107,6 +103,7 @@ void field_method(JoineryResult& result, const JoineryOptions& options, double d
   ro.crossing_tol_mm = std::max(mean_edge, 1e-6);
   const RegularizeResult reg =
       options.regularize ? regularize_traces(mesh, topology, sampling, ro, &geodesic) : RegularizeResult{};
+  const double seconds_sampling = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   log.update(0.7, "splits and slice graph");
   FieldStructureOptions fo;
@@ -117,7 +114,7 @@ void field_method(JoineryResult& result, const JoineryOptions& options, double d
   for (int id : options.sinks) fo.sinks.push_back(id - 1);
   for (int id : options.splits) fo.splits.push_back(id - 1);
   FieldStructure fs = build_field_structure(mesh, topology, sampling, fo, 2.0 * mean_edge);
-  const auto t2 = std::chrono::steady_clock::now();
+  const double seconds_structure = seconds_since(t1);
   if (fs.order.empty())
     throw InfeasibleError(options.input_name + ": the slice graph has a cycle: no assembly order exists");
   result.structure = std::move(fs.structure);
@@ -149,8 +146,8 @@ void field_method(JoineryResult& result, const JoineryOptions& options, double d
   f.intersection_graph_nodes = fs.intersection_nodes;
   f.intersection_graph_arcs = fs.intersection_arcs;
   f.sinks = static_cast<int>(std::count(fs.sink.begin(), fs.sink.end(), 1));
-  f.seconds_sampling = elapsed(t0, t1);
-  f.seconds_structure = elapsed(t1, t2);
+  f.seconds_sampling = seconds_sampling;
+  f.seconds_structure = seconds_structure;
   result.stats.field = f;
 }
 

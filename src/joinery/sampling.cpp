@@ -12,7 +12,6 @@ namespace fabkit::joinery {
 
 namespace {
 
-
 double point_segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
   const Vec3 ab = b - a;
   const double l2 = ab.squaredNorm();

@@ -192,7 +192,6 @@ std::optional<Spot> lowest_spot(const SheetGrid& grid, const Orientation& o, dou
   return std::nullopt;
 }
 
-
 struct PartShape {
   double area = 0.0;       // net area (holes subtracted)
   double hull_area = 0.0;  // packing order

@@ -12,7 +12,6 @@ namespace fabkit::joinery {
 
 namespace {
 
-
 bool point_in_ring(const Polygon2& ring, const Vec2& p) {
   bool inside = false;
   for (size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
@@ -25,7 +24,6 @@ bool point_in_ring(const Polygon2& ring, const Vec2& p) {
 }
 
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
 
 }  // namespace
 

@@ -18,7 +18,6 @@
 namespace fabkit::texture {
 namespace {
 
-
 double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return (b - a).cross(c - a).dot(d - a) / 6.0;
 }

@@ -1,24 +1,17 @@
 #include "texture/cell_source.h"
 
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include "core/error.h"
+#include "core/io/mesh_io.h"
 #include "texture/symmetry.h"
 #include "texture/wire_io.h"
 
 namespace fabkit::texture {
 
 namespace {
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
 
 std::string mm(double v) {
   char text[32];
@@ -38,7 +31,7 @@ void CellSourceOptions::validate() const {
 }
 
 bool is_cell_source(const std::string& path) {
-  const std::string ext = lower_extension(path);
+  const std::string ext = file_extension(path);
   return ext == ".json" || ext == ".wire";
 }
 
@@ -46,7 +39,7 @@ CellSource read_cell_source(const std::string& path, const CellSourceOptions& op
   options.validate();
   CellSource source;
   source.path = path;
-  source.wire_file = lower_extension(path) == ".wire";
+  source.wire_file = file_extension(path) == ".wire";
   if (!source.wire_file && options.thickness_mm > 0)
     throw InputError("--thickness: only for .wire inputs (a pattern file has its own thicknesses)");
   const double d_min = options.d_min_mm;

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "core/sparse.h"
 #include "texture/p2_element.h"
 #include "texture/symmetry.h"
@@ -18,7 +19,6 @@ namespace fabkit::texture {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // One load case on the octant: which components are fixed on the planes normal to each axis.
 // mask[a] bit k set = component k is zero on the planes normal to axis a.

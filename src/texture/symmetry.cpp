@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "core/union_find.h"
 
 namespace fabkit::texture {
 
@@ -61,16 +62,6 @@ std::array<BaseNode, kNumBaseNodes> make_base_nodes() {
 
 // Wraps x into (−1, 1] (translation by multiples of the period 2).
 double wrap_period(double x) { return x - 2.0 * std::ceil((x - 1.0) / 2.0); }
-
-std::vector<int> union_find_roots(std::vector<int>& parent) {
-  auto find = [&](int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  };
-  std::vector<int> roots(parent.size());
-  for (size_t i = 0; i < parent.size(); ++i) roots[i] = find(static_cast<int>(i));
-  return roots;
-}
 
 // Relabels arbitrary labels to 0, 1, … in order of first appearance.
 std::vector<int> first_appearance_ids(const std::vector<int>& labels) {
@@ -171,12 +162,7 @@ std::vector<int> edge_orbits(const std::vector<Vec3>& points, const std::vector<
     const int a = id_of[edges[e][0]], b = id_of[edges[e][1]];
     edge_of.emplace(std::minmax(a, b), static_cast<int>(e));
   }
-  std::vector<int> parent(edges.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  };
+  UnionFind orbits(static_cast<int>(edges.size()));
   const int shifts = periodic ? 1 : 0;
   for (size_t e = 0; e < edges.size(); ++e) {
     const Vec3& p = points[edges[e][0]];
@@ -190,11 +176,13 @@ std::vector<int> edge_orbits(const std::vector<Vec3>& points, const std::vector<
             const int a = index.find(gp + t), b = index.find(gq + t);
             if (a < 0 || b < 0) continue;
             auto it = edge_of.find(std::minmax(a, b));
-            if (it != edge_of.end()) parent[find(static_cast<int>(e))] = find(it->second);
+            if (it != edge_of.end()) orbits.unite(static_cast<int>(e), it->second);
           }
     }
   }
-  return first_appearance_ids(union_find_roots(parent));
+  std::vector<int> roots(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) roots[e] = orbits.find(static_cast<int>(e));
+  return first_appearance_ids(roots);
 }
 
 }  // namespace fabkit::texture

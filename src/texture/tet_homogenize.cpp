@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "core/sparse.h"
 #include "texture/p2_element.h"
 
@@ -17,7 +18,6 @@ namespace fabkit::texture {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Local P2 node k >= 4 sits on the edge kEdge[k − 4] (p2_element.h).
 constexpr const auto& kEdge = kP2Edge;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/io/mesh_io.h"
 
 namespace fabkit::texture {
 
@@ -270,8 +271,7 @@ TetMesh read_msh(const std::string& path, const std::string& data) {
 }  // namespace
 
 TetMesh read_tet_mesh(const std::string& path) {
-  std::string ext = path.size() >= 5 ? path.substr(path.find_last_of('.') == std::string::npos ? 0 : path.find_last_of('.')) : "";
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = file_extension(path);
   const std::string data = read_all(path);
   if (ext == ".msh") return read_msh(path, data);
   if (ext == ".mesh") return read_medit(path, data);

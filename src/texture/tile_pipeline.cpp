@@ -10,7 +10,9 @@ namespace fabkit::texture {
 
 void TileOptions::validate() const {
   for (int n : cells)
-    if (n < 1 || n > 50) throw InputError("--cells: expected AxBxC with whole numbers from 1 to 50 (e.g. 3x3x1)");
+    if (n < 1 || n > 50)
+      throw InputError("--cells: expected whole numbers from 1 to 50, got " + std::to_string(cells[0]) + "x" +
+                       std::to_string(cells[1]) + "x" + std::to_string(cells[2]));
   source.validate();
 }
 

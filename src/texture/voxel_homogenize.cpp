@@ -12,7 +12,9 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "core/sparse.h"
+#include "core/union_find.h"
 
 namespace fabkit::texture {
 namespace {
@@ -20,10 +22,6 @@ namespace {
 using Matrix24d = Eigen::Matrix<double, 24, 24>;
 using Matrix24x6 = Eigen::Matrix<double, 24, 6>;
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // Local node m of a voxel sits at corner offset (m&1, (m>>1)&1, (m>>2)&1); its dofs are 3m..3m+2.
 int corner_offset(int m, int axis) { return (m >> axis) & 1; }
@@ -114,14 +112,6 @@ void validate(const VoxelGrid& grid, const VoxelHomogenizeOptions& options) {
   // isotropic_stiffness() checks E and ν.
 }
 
-int find_root(std::vector<int>& parent, int a) {
-  while (parent[a] != a) {
-    parent[a] = parent[parent[a]];  // path halving
-    a = parent[a];
-  }
-  return a;
-}
-
 }  // namespace
 
 double VoxelGrid::solid_fraction() const {
@@ -169,16 +159,14 @@ struct VoxelHomogenizer::Impl {
 // smallest) of each connected piece of material; 0, 1, ... in node order for the others.
 std::vector<int> VoxelHomogenizer::Impl::number_nodes() {
   const int num_nodes = grid.num_voxels();
-  std::vector<int> parent(num_nodes);
-  std::iota(parent.begin(), parent.end(), 0);
+  UnionFind pieces(num_nodes);  // root = smallest node of the piece
   std::vector<char> active(num_nodes, 0);
   for (int e = 0; e < grid.num_voxels(); ++e) {
     if (element_scale(e) == 0.0) continue;
     const std::array<int, 8> n = element_nodes(e);
     for (int m = 0; m < 8; ++m) {
       active[n[m]] = 1;
-      const int a = find_root(parent, n[0]), b = find_root(parent, n[m]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // root = smallest node of the piece
+      pieces.unite(n[0], n[m]);
     }
   }
   std::vector<int> reduced(num_nodes, -1);
@@ -186,7 +174,7 @@ std::vector<int> VoxelHomogenizer::Impl::number_nodes() {
   for (int v = 0; v < num_nodes; ++v) {
     if (!active[v]) continue;
     ++result.nodes;
-    if (find_root(parent, v) == v)
+    if (pieces.find(v) == v)
       ++result.components;
     else
       reduced[v] = num_free++;

@@ -142,7 +142,7 @@ std::vector<std::string> temporary_outputs(const std::string& dir) {
 }
 
 // Ctrl-C (SIGINT) or a kill (SIGTERM) in the middle of a run: the unfinished output folder goes
-// and the exit code is 128 + the signal. A temporary folder left by a process that no longer runs
+// and the run ends by that signal. A temporary folder left by a process that no longer runs
 // (killed with SIGKILL, say) is removed by the next run writing beside it; a live one is not.
 TEST(Cli, InterruptedRunsLeaveNothingAndStaleOutputsAreRemoved) {
   const std::string d = testing::temp_dir();
@@ -151,6 +151,8 @@ TEST(Cli, InterruptedRunsLeaveNothingAndStaleOutputsAreRemoved) {
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
+      signal(SIGINT, SIG_DFL);  // whatever the test runner ignores, the run is interruptible
+      signal(SIGTERM, SIG_DFL);
       std::freopen("/dev/null", "w", stdout);
       std::freopen((d + ".err").c_str(), "w", stderr);
       const std::string sphere = testing::model_path("sphere");
@@ -168,8 +170,9 @@ TEST(Cli, InterruptedRunsLeaveNothingAndStaleOutputsAreRemoved) {
     ASSERT_EQ(kill(pid, sig), 0);
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, 0), pid);
-    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
-    EXPECT_EQ(WEXITSTATUS(status), 128 + sig) << slurp(d + ".err");
+    // It ends by the signal itself (so a shell loop stops too), after cleaning up.
+    ASSERT_TRUE(WIFSIGNALED(status)) << "exited with " << WEXITSTATUS(status) << ": " << slurp(d + ".err");
+    EXPECT_EQ(WTERMSIG(status), sig);
     EXPECT_TRUE(fs::is_empty(d)) << "left behind: " << (fs::is_empty(d) ? "" : temporary_outputs(d)[0]);
     EXPECT_NE(slurp(d + ".err").find("interrupted"), std::string::npos) << slurp(d + ".err");
   }

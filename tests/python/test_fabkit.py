@@ -5,6 +5,7 @@ Run by ctest (tests/CMakeLists.txt) with PYTHONPATH at the built module and FABK
 FABKIT_DATA_DIR and FABKIT_SOURCE_DIR set; uses Debian's python3-numpy and python3-pytest."""
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -89,6 +90,10 @@ def test_a_mesh_goes_through_numpy_and_back(tmp_path):
         fabkit.Mesh(vertices[:, :2], faces)
     with pytest.raises(ValueError):
         fabkit.Mesh(vertices, faces + len(vertices))
+    with pytest.raises(ValueError):  # would wrap to a valid index as 32-bit
+        fabkit.Mesh(vertices, faces.astype(np.int64) + (1 << 32))
+    with pytest.raises(ValueError):
+        fabkit.Mesh(vertices, faces.astype(np.float64))
 
 
 def test_info_is_what_the_cli_reports():
@@ -200,6 +205,31 @@ def test_the_gil_is_free_while_a_pipeline_runs():
     assert len(done) == 1
     # Holding the GIL for the whole run would let this thread tick about once.
     assert seconds > 0.5 and ticks > 0.2 * seconds / 0.001, (ticks, seconds)
+
+
+def test_ctrl_c_and_a_raising_progress_end_the_run_with_their_exception():
+    mesh = fabkit.read_mesh(SPHERE)
+    # Ctrl-C in the middle of a run (the main thread's signal, as from a terminal).
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        fabkit.flexmold(mesh, resolution=20, patch_count=4)
+    timer.join()
+    assert time.monotonic() - start < 60
+
+    # A progress function that raises, on an update and on a stage's end (a C++ destructor).
+    def fail_on(kind):
+        def progress(k, stage, fraction, text):
+            if k == kind:
+                raise ZeroDivisionError(f"{kind} of {stage}")
+        return progress
+
+    for kind in ("update", "end"):
+        with pytest.raises(ZeroDivisionError):
+            fabkit.texture.tile(CROSS, cells=(1, 1, 1), resolution=12, progress=fail_on(kind))
+    # The module still works afterwards.
+    assert fabkit.info(mesh)["faces"] == mesh.num_faces
 
 
 def test_progress_reports_every_stage_in_order():

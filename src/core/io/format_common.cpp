@@ -44,9 +44,15 @@ bool iequals(std::string_view a, std::string_view b) {
   return true;
 }
 
-std::string extension_of(const std::string& path) {
-  return lower(std::filesystem::path(path).extension().string());
-}
+}  // namespace fabkit::io
+
+namespace fabkit {
+
+std::string file_extension(const std::string& path) { return io::lower(std::filesystem::path(path).extension().string()); }
+
+}  // namespace fabkit
+
+namespace fabkit::io {
 
 std::string read_whole_file(const std::string& path) {
   std::error_code ec;

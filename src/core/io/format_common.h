@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/io/mesh_io.h"
 #include "core/mesh.h"
 
 namespace fabkit::io {
@@ -31,7 +32,6 @@ namespace fabkit::io {
 std::string quote(std::string_view s);
 std::string lower(std::string_view s);
 bool iequals(std::string_view a, std::string_view b);
-std::string extension_of(const std::string& path);
 std::string read_whole_file(const std::string& path);
 
 // ---------------------------------------------------------------------------------------------

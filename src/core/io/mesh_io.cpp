@@ -1,6 +1,7 @@
-// Mesh readers and writers. Every reader loads the whole file with one fread and parses the
-// buffer with std::from_chars: iostreams per token and std::regex are 10-50x slower, and the
-// speed budget (bunny00, 75k faces: binary <= 50 ms, text <= 150 ms) does not allow them.
+// read_mesh and write_mesh: the format by extension, the readers and writers in off.cpp, obj.cpp,
+// ply.cpp and stl.cpp. Every reader loads the whole file with one fread and parses the buffer with
+// std::from_chars: iostreams per token and std::regex are 10-50x slower, and the speed budget
+// (bunny00, 75k faces: binary <= 50 ms, text <= 150 ms) does not allow them.
 #include "core/io/mesh_io.h"
 
 #include "core/io/format_common.h"
@@ -10,7 +11,7 @@ namespace fabkit {
 using namespace io;
 
 Mesh read_mesh(const std::string& path) {
-  const std::string ext = extension_of(path);
+  const std::string ext = file_extension(path);
   if (ext.empty()) fail(path, "no file extension to tell the mesh format (expected .off .obj .ply .stl)");
   if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl") {
     fail(path, "unknown mesh file extension " + quote(ext) + " (expected .off .obj .ply .stl)");
@@ -23,7 +24,7 @@ Mesh read_mesh(const std::string& path) {
 }
 
 void write_mesh(const Mesh& mesh, const std::string& path, const WriteOptions& options) {
-  const std::string ext = extension_of(path);
+  const std::string ext = file_extension(path);
   if (ext.empty()) fail(path, "no file extension to tell the mesh format (expected .off .obj .ply .stl .3mf .glb)");
   if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".stl" && ext != ".3mf" && ext != ".glb") {
     fail(path, "unknown mesh file extension " + quote(ext) + " (expected .off .obj .ply .stl .3mf .glb)");

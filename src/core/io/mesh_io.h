@@ -12,6 +12,9 @@
 
 namespace fabkit {
 
+//! The extension of `path` in lower case with its dot (".off"), "" when it has none.
+std::string file_extension(const std::string& path);
+
 //! Reads a mesh; polygons with more than 3 vertices are fan-triangulated.
 //! Throws InputError for: missing/unreadable file, empty file, unknown extension, wrong magic,
 //! truncated binary data, NaN/inf coordinates, face indices out of range, faces with < 3 vertices.
