@@ -160,6 +160,13 @@ def test_texture_is_what_the_cli_computes(tmp_path):
     assert strip(h.stats) == strip(report["results"]["stats"])
     np.testing.assert_array_equal(h.C, np.array(report["results"]["stats"]["C"]))
     np.testing.assert_allclose(h.S @ h.C, np.eye(6), atol=1e-9)
+    (tmp_path / "e").mkdir()
+    report, out = cli_report(tmp_path / "e", "texture", "enumerate")
+    e = fabkit.texture.enumerate()
+    assert strip(e.stats) == strip(report["results"]["stats"])
+    assert len(e.topologies) == e.stats["topologies"] == 1205
+    with open(os.path.join(out, "topologies.json")) as f:
+        assert len(json.load(f)["topologies"]) == 1205
 
 
 def test_errors_raise_with_the_cli_message(tmp_path):
