@@ -8,11 +8,14 @@ include(GoogleTest)
 add_library(fabkit_testing STATIC testing.cpp glb_reader.cpp)
 target_include_directories(fabkit_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fabkit_testing PUBLIC fabkit_core_io GTest::gtest PRIVATE TinyGLTF::TinyGLTF)
-target_compile_definitions(fabkit_testing PUBLIC
-  FABKIT_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes"
-  FABKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  FABKIT_TEST_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools"
-  FABKIT_BINARY="$<TARGET_FILE:fabkit>")
+# The checkout's paths go into testing.cpp alone (testing.h turns them into functions), so the test
+# files compile alike in every clone and ccache serves a fresh clone's build.
+target_compile_definitions(fabkit_testing PRIVATE
+  FABKIT_BUILD_DATA_DIR="${PROJECT_SOURCE_DIR}/data/meshes"
+  FABKIT_BUILD_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  FABKIT_BUILD_TEST_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools"
+  FABKIT_BUILD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FABKIT_BUILD_BINARY="$<TARGET_FILE:fabkit>")
 
 function(fabkit_add_test name source label)
   add_executable(${name} ${source})
@@ -43,7 +46,6 @@ fabkit_add_test(test_slicer apps/test_slicer.cpp slow fabkit_core_base fabkit_co
 target_link_libraries(test_slicer PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_slicer fabkit)
 fabkit_add_test(test_refinement texture/test_refinement.cpp slow fabkit_texture)
-target_compile_definitions(test_refinement PRIVATE FABKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 fabkit_add_test(test_sheets joinery/test_sheets.cpp fast fabkit_joinery)
 fabkit_add_test(test_slices joinery/test_slices.cpp fast fabkit_joinery)
 fabkit_add_test(test_traces joinery/test_traces.cpp fast fabkit_joinery fabkit_core_field)

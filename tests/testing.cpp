@@ -12,6 +12,12 @@
 
 namespace fabkit::testing {
 
+const char* binary_path() { return FABKIT_BUILD_BINARY; }
+const char* data_dir() { return FABKIT_BUILD_DATA_DIR; }
+const char* test_data_dir() { return FABKIT_BUILD_TEST_DATA_DIR; }
+const char* test_tools_dir() { return FABKIT_BUILD_TEST_TOOLS_DIR; }
+const char* source_dir() { return FABKIT_BUILD_SOURCE_DIR; }
+
 std::string model_path(const std::string& name) {
   return std::string(FABKIT_DATA_DIR) + "/" + name + ".off";
 }

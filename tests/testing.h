@@ -15,6 +15,14 @@ Mesh load_model(const std::string& name);
 Mesh load_model_scaled(const std::string& name, double size_mm);
 //! A fresh empty temporary directory, removed at process exit.
 std::string temp_dir();
+//! Where this build keeps things (absolute paths), compiled into testing.cpp alone so that every
+//! other test file compiles to the same object in any checkout (ccache reuses it in a fresh clone).
+const char* binary_path();          //!< the fabkit CLI
+const char* data_dir();             //!< libcgal-demo's meshes, extracted by scripts/setup.sh
+const char* test_data_dir();        //!< tests/data
+const char* test_tools_dir();       //!< tests/tools
+const char* source_dir();           //!< the checkout
+
 //! Whether the suite runs under CI (environment variable CI set, and not "0" or "false"): there a
 //! missing external checker (PrusaSlicer, ezdxf, rsvg-convert, python3) fails the test instead of
 //! skipping it, so that a green run means every check ran (scripts/setup.sh installs them all).
@@ -39,6 +47,12 @@ struct PngColours {
 PngColours png_colours(const std::string& png);
 
 }  // namespace fabkit::testing
+
+#define FABKIT_BINARY ::fabkit::testing::binary_path()
+#define FABKIT_DATA_DIR ::fabkit::testing::data_dir()
+#define FABKIT_TEST_DATA_DIR ::fabkit::testing::test_data_dir()
+#define FABKIT_TEST_TOOLS_DIR ::fabkit::testing::test_tools_dir()
+#define FABKIT_SOURCE_DIR ::fabkit::testing::source_dir()
 
 //! In a test body: skips the test (fails it under CI) unless `available`; `what` names the tool
 //! and its Debian package.

@@ -8,6 +8,7 @@
 #include "texture/cell_mesh.h"
 #include "texture/pattern.h"
 #include "texture/tet_homogenize.h"
+#include "testing.h"
 
 namespace fabkit::texture {
 namespace {
