@@ -44,7 +44,7 @@ void bind_texture(py::module_& parent) {
   using texture::TileResult;
 
   py::class_<EnumerateResult>(m, "EnumerateResult", "The result of fabkit.texture.enumerate")
-      .def_property_readonly("stats", [](const EnumerateResult& r) { return to_python(r.stats_json()); })
+      .def_property_readonly("stats", [](const EnumerateResult& r) { return to_python(r.stats.to_json()); })
       .def_property_readonly("topologies", [](const EnumerateResult& r) {
         py::list out;
         for (const auto& t : r.enumeration.topologies) {
@@ -65,7 +65,7 @@ void bind_texture(py::module_& parent) {
         OutputDir dir(folder);
         write_enumerate_outputs(r, wires, dir);
         Json results;
-        results["stats"] = r.stats_json();
+        results["stats"] = r.stats.to_json();
         write_result_report("texture enumerate", results, r.stages, dir.file("report.json"));
         dir.commit();
       }, py::arg("folder"), py::kw_only(), py::arg("wires") = false);
@@ -76,7 +76,7 @@ void bind_texture(py::module_& parent) {
   }, py::kw_only(), py::arg("progress") = py::none(), "The truss topologies of thesis §5.3 (as `fabkit texture enumerate`)");
 
   py::class_<TileResult>(m, "TileResult", "The result of fabkit.texture.tile")
-      .def_property_readonly("stats", [](const TileResult& r) { return to_python(r.stats_json()); })
+      .def_property_readonly("stats", [](const TileResult& r) { return to_python(r.stats.to_json()); })
       .def_property_readonly("block", [](const TileResult& r) { return r.block; }, "The tiled surface (tile.stl), mm")
       .def_property_readonly("cell_tets", [](const TileResult& r) { return tets_to_numpy(r.cell.tets); },
                              "The periodic cell as (nodes (n, 3) mm, tets (m, 4))")
@@ -86,7 +86,7 @@ void bind_texture(py::module_& parent) {
         OutputDir dir(folder);
         write_tile_outputs(r, dir);
         Json results;
-        results["stats"] = r.stats_json();
+        results["stats"] = r.stats.to_json();
         write_result_report("texture tile", results, r.stages, dir.file("report.json"));
         dir.commit();
       }, py::arg("folder"));
@@ -106,10 +106,10 @@ void bind_texture(py::module_& parent) {
         "resolution (0: automatic).");
 
   py::class_<HomogenizeResult>(m, "HomogenizeResult", "The result of fabkit.texture.homogenize")
-      .def_property_readonly("stats", [](const HomogenizeResult& r) { return to_python(r.stats_json()); })
+      .def_property_readonly("stats", [](const HomogenizeResult& r) { return to_python(r.stats.to_json()); })
       .def_property_readonly("C", [](const HomogenizeResult& r) { return matrix6(r.solution.stiffness); },
                              "C^H, 6 × 6, Voigt xx yy zz yz zx xy with engineering shear (MPa)")
-      .def_property_readonly("S", [](const HomogenizeResult& r) { return matrix6(r.compliance); }, "S^H = (C^H)^-1")
+      .def_property_readonly("S", [](const HomogenizeResult& r) { return matrix6(r.stats.S); }, "S^H = (C^H)^-1")
       .def_property_readonly("summary", &HomogenizeResult::summary);
   m.def("homogenize", [](const std::string& path, const py::object& progress, const py::kwargs& kwargs) {
     Options options("homogenize", kwargs);

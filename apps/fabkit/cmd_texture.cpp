@@ -24,7 +24,7 @@ int run_enumerate(const EnumerateArgs& args, const GlobalOptions& global) {
                          {"wires", args.wires}};
   const texture::EnumerateResult r = texture::enumerate(options, progress.callback());
   report.add_stages(r.stages);
-  report.results()["stats"] = r.stats_json();
+  report.results()["stats"] = r.stats.to_json();
   {
     auto stage = report.stage("write", &progress);
     write_enumerate_outputs(r, args.wires, dir, progress.callback());

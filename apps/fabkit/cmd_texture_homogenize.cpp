@@ -53,7 +53,7 @@ int run_homogenize(const HomogenizeArgs& args, const GlobalOptions& global) {
     r = texture::homogenize(mesh, args.input, o, progress.callback());
   }
   report.add_stages(r.stages);
-  report.results()["stats"] = r.stats_json();
+  report.results()["stats"] = r.stats.to_json();
   report.write(dir.file("report.json"));
   dir.commit();
   progress.message(r.summary() + "; wrote " + args.out + "/report.json");

@@ -58,7 +58,7 @@ int run_tile(const TileArgs& args, const GlobalOptions& global) {
   record_cell_source(report.parameters(), source, o.source);
   const texture::TileResult r = texture::tile(source, o, progress.callback());
   report.add_stages(r.stages);
-  report.results()["stats"] = r.stats_json();
+  report.results()["stats"] = r.stats.to_json();
   {
     auto stage = report.stage("write", &progress);
     write_tile_outputs(r, dir, progress.callback());

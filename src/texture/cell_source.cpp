@@ -103,17 +103,32 @@ MeshedCell mesh_printable_cell(const CellSource& source, const CellSourceOptions
   return out;
 }
 
-Json cell_json(const CellMesh& cell) {
-  return {{"tets", cell.tets.tets.size()},
-          {"volume_fraction", cell.volume_fraction},
-          {"min_dihedral_deg", cell.min_dihedral_deg},
-          {"max_dihedral_deg", cell.max_dihedral_deg},
-          {"snapped_vertices", cell.snapped_vertices},
-          {"unsnapped_vertices", cell.unsnapped_vertices},
-          {"resolution", cell.resolution},
-          {"volume_estimate_fraction", cell.volume_estimate_fraction},
-          {"offset_mm", cell.offset_mm},
-          {"nodes", cell.tets.nodes.size()}};
+CellStats CellStats::of(const CellMesh& cell) {
+  CellStats s;
+  s.tets = static_cast<int>(cell.tets.tets.size());
+  s.volume_fraction = cell.volume_fraction;
+  s.min_dihedral_deg = cell.min_dihedral_deg;
+  s.max_dihedral_deg = cell.max_dihedral_deg;
+  s.snapped_vertices = cell.snapped_vertices;
+  s.unsnapped_vertices = cell.unsnapped_vertices;
+  s.resolution = cell.resolution;
+  s.volume_estimate_fraction = cell.volume_estimate_fraction;
+  s.offset_mm = cell.offset_mm;
+  s.nodes = static_cast<int>(cell.tets.nodes.size());
+  return s;
+}
+
+Json CellStats::to_json() const {
+  return {{"tets", tets},
+          {"volume_fraction", volume_fraction},
+          {"min_dihedral_deg", min_dihedral_deg},
+          {"max_dihedral_deg", max_dihedral_deg},
+          {"snapped_vertices", snapped_vertices},
+          {"unsnapped_vertices", unsnapped_vertices},
+          {"resolution", resolution},
+          {"volume_estimate_fraction", volume_estimate_fraction},
+          {"offset_mm", offset_mm},
+          {"nodes", nodes}};
 }
 
 }  // namespace fabkit::texture

@@ -49,7 +49,18 @@ struct MeshedCell {
 //! connected solid without enclosed voids; InfeasibleError "PATH: ..." otherwise.
 MeshedCell mesh_printable_cell(const CellSource& source, const CellSourceOptions& options, StageLog& log);
 
-//! report.json's "cell" object: tets, volume_fraction, dihedral angles, snapping, resolution, ...
-Json cell_json(const CellMesh& cell);
+//! A meshed cell in figures (report.json's "cell" object).
+struct CellStats {
+  int tets = 0;
+  double volume_fraction = 0;
+  double min_dihedral_deg = 0, max_dihedral_deg = 0;
+  int snapped_vertices = 0, unsnapped_vertices = 0;
+  int resolution = 0;
+  double volume_estimate_fraction = 0;
+  double offset_mm = 0;
+  int nodes = 0;
+  static CellStats of(const CellMesh& cell);
+  Json to_json() const;
+};
 
 }  // namespace fabkit::texture

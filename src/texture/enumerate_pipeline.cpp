@@ -16,25 +16,31 @@ EnumerateResult enumerate(const EnumerateOptions& options, const ProgressCallbac
     if (!o.progress) o.progress = log.fraction_callback();
     result.enumeration = enumerate_topologies(o);
   }
-  for (const EnumeratedTopology& t : result.enumeration.topologies) result.printable_at_default += t.printable_at_default;
+  const Enumeration& e = result.enumeration;
+  EnumerateStats& st = result.stats;
+  st.candidates = e.candidates;
+  st.stages = e.stages;
+  st.topologies = static_cast<int>(e.topologies.size());
+  for (const EnumeratedTopology& t : e.topologies) st.printable_at_default += t.printable_at_default;
+  for (const InterfaceFamily& f : e.families)
+    st.families.push_back({f.id, f.interface.key(), static_cast<int>(f.members.size())});
+  st.enumeration_seconds = e.seconds;
   result.stages = log.times();
   return result;
 }
 
-Json EnumerateResult::stats_json() const {
-  const Enumeration& e = enumeration;
+Json EnumerateStats::to_json() const {
   Json stats;
-  stats["candidates"] = e.candidates;
-  Json stages = Json::array();
-  for (const StageCount& s : e.stages) stages.push_back({{"filter", s.filter}, {"count", s.count}});
-  stats["stages"] = stages;
-  stats["topologies"] = e.topologies.size();
+  stats["candidates"] = candidates;
+  Json counts = Json::array();
+  for (const StageCount& s : stages) counts.push_back({{"filter", s.filter}, {"count", s.count}});
+  stats["stages"] = counts;
+  stats["topologies"] = topologies;
   stats["printable_at_default"] = printable_at_default;
-  Json families = Json::array();
-  for (const InterfaceFamily& f : e.families)
-    families.push_back({{"id", f.id}, {"key", f.interface.key()}, {"size", f.members.size()}});
-  stats["families"] = families;
-  stats["enumeration_seconds"] = e.seconds;
+  Json fams = Json::array();
+  for (const Family& f : families) fams.push_back({{"id", f.id}, {"key", f.key}, {"size", f.size}});
+  stats["families"] = fams;
+  stats["enumeration_seconds"] = enumeration_seconds;
   return stats;
 }
 
@@ -43,7 +49,7 @@ std::string EnumerateResult::summary() const {
   std::string counts;
   for (const StageCount& s : e.stages) counts += " -> " + std::to_string(s.count);
   return std::to_string(e.candidates) + " candidates" + counts + " topologies (" +
-         std::to_string(printable_at_default) + " printable at default positions, " +
+         std::to_string(stats.printable_at_default) + " printable at default positions, " +
          std::to_string(e.families.size()) + " interface families)";
 }
 

@@ -13,14 +13,28 @@
 
 namespace fabkit::texture {
 
-struct EnumerateResult {
-  Enumeration enumeration;
-  std::vector<StageTime> stages;  //!< enumerate
-  int printable_at_default = 0;   //!< topologies that pass the support test at default offsets
-
+struct EnumerateStats {
+  std::int64_t candidates = 0;
+  std::vector<StageCount> stages;  //!< the count after each filter
+  int topologies = 0;
+  int printable_at_default = 0;    //!< topologies that pass the support test at default offsets
+  struct Family {
+    int id = 0;
+    std::string key;
+    int size = 0;
+  };
+  std::vector<Family> families;
+  double enumeration_seconds = 0;
   //! report.json stats: candidates, stages [{filter, count}], topologies, printable_at_default,
   //! families [{id, key, size}], enumeration_seconds.
-  Json stats_json() const;
+  Json to_json() const;
+};
+
+struct EnumerateResult {
+  Enumeration enumeration;
+  EnumerateStats stats;
+  std::vector<StageTime> stages;  //!< enumerate
+
   std::string summary() const;
 };
 

@@ -22,8 +22,26 @@ TetHomogenizationOptions solver_options(const HomogenizeOptions& options) {
 }
 
 void finish(HomogenizeResult& r) {
-  r.compliance = compliance(r.solution.stiffness);
-  r.constants = engineering_constants(r.compliance);
+  HomogenizeStats& st = r.stats;
+  const TetHomogenizationResult& h = r.solution;
+  st.C = h.stiffness;
+  st.S = compliance(h.stiffness);
+  r.constants = engineering_constants(st.S);
+  const EngineeringConstants& ec = r.constants;
+  st.E = ec.youngs_modulus;
+  st.nu = Vec3(ec.poisson_ratio(0, 1), ec.poisson_ratio(1, 2), ec.poisson_ratio(2, 0));
+  st.G = ec.shear_modulus;
+  st.anisotropy = cubic_anisotropy(h.stiffness);
+  st.volume_fraction = h.volume_fraction;
+  st.tets = h.tets;
+  st.dofs = h.dofs;
+  st.seconds_setup = h.seconds_setup;
+  st.seconds_factor = h.seconds_factor;
+  st.seconds_solve = h.seconds_solve;
+  if (r.meshed) {
+    st.seconds_mesh = r.meshed->seconds;
+    st.cell = CellStats::of(r.meshed->cell);
+  }
 }
 
 }  // namespace
@@ -79,26 +97,21 @@ Json matrix_json(const Matrix6d& m) {
   return rows;
 }
 
-Json HomogenizeResult::stats_json() const {
-  const EngineeringConstants& ec = constants;
-  const TetHomogenizationResult& r = solution;
+Json HomogenizeStats::to_json() const {
   Json stats;
   stats["convention"] = "Voigt order xx, yy, zz, yz, zx, xy with engineering shear strains; C44 = C_yzyz; MPa";
-  stats["C"] = matrix_json(r.stiffness);
-  stats["S"] = matrix_json(compliance);
-  stats["E"] = {ec.youngs_modulus.x(), ec.youngs_modulus.y(), ec.youngs_modulus.z()};
-  // nu per axis pair: nu_xy, nu_yz, nu_zx with nu_ij = -S_ij / S_ii.
-  stats["nu"] = {ec.poisson_ratio(0, 1), ec.poisson_ratio(1, 2), ec.poisson_ratio(2, 0)};
-  stats["G"] = {ec.shear_modulus.x(), ec.shear_modulus.y(), ec.shear_modulus.z()};  // G_yz, G_zx, G_xy
-  stats["anisotropy"] = cubic_anisotropy(r.stiffness);  // A = 2(1+nu)G/E, eq. 5.2
-  stats["volume_fraction"] = r.volume_fraction;
-  stats["tets"] = r.tets;
-  stats["dofs"] = r.dofs;
-  stats["seconds"] = {{"setup", r.seconds_setup}, {"factor", r.seconds_factor}, {"solve", r.seconds_solve}};
-  if (meshed) {
-    stats["seconds"]["mesh"] = meshed->seconds;
-    stats["cell"] = cell_json(meshed->cell);
-  }
+  stats["C"] = matrix_json(C);
+  stats["S"] = matrix_json(S);
+  stats["E"] = {E.x(), E.y(), E.z()};
+  stats["nu"] = {nu.x(), nu.y(), nu.z()};
+  stats["G"] = {G.x(), G.y(), G.z()};
+  stats["anisotropy"] = anisotropy;
+  stats["volume_fraction"] = volume_fraction;
+  stats["tets"] = tets;
+  stats["dofs"] = dofs;
+  stats["seconds"] = {{"setup", seconds_setup}, {"factor", seconds_factor}, {"solve", seconds_solve}};
+  if (seconds_mesh) stats["seconds"]["mesh"] = *seconds_mesh;
+  if (cell) stats["cell"] = cell->to_json();
   return stats;
 }
 

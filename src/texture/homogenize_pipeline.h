@@ -21,16 +21,30 @@ struct HomogenizeOptions {
   void validate() const;            //!< InputError naming the CLI's option
 };
 
-struct HomogenizeResult {
-  TetHomogenizationResult solution;
-  Matrix6d compliance = Matrix6d::Zero();  //!< S^H = (C^H)^-1
-  EngineeringConstants constants;
-  std::optional<MeshedCell> meshed;  //!< set when the cell was meshed here
-  std::vector<StageTime> stages;     //!< (mesh), homogenize
-
+struct HomogenizeStats {
+  Matrix6d C = Matrix6d::Zero();  //!< C^H, Voigt xx yy zz yz zx xy, engineering shear (MPa)
+  Matrix6d S = Matrix6d::Zero();  //!< S^H = (C^H)^-1
+  Vec3 E = Vec3::Zero();          //!< E_x, E_y, E_z
+  Vec3 nu = Vec3::Zero();         //!< ν_xy, ν_yz, ν_zx with ν_ij = −S_ij / S_ii
+  Vec3 G = Vec3::Zero();          //!< G_yz, G_zx, G_xy
+  double anisotropy = 0;          //!< A = 2(1+ν)G/E, eq. 5.2
+  double volume_fraction = 0;
+  int tets = 0, dofs = 0;
+  double seconds_setup = 0, seconds_factor = 0, seconds_solve = 0;
+  std::optional<double> seconds_mesh;  //!< when the cell was meshed here
+  std::optional<CellStats> cell;       //!< likewise
   //! report.json stats: convention, C, S, E, nu, G, anisotropy, volume_fraction, tets, dofs,
   //! seconds (and cell when meshed here).
-  Json stats_json() const;
+  Json to_json() const;
+};
+
+struct HomogenizeResult {
+  TetHomogenizationResult solution;
+  EngineeringConstants constants;
+  std::optional<MeshedCell> meshed;  //!< set when the cell was meshed here
+  HomogenizeStats stats;
+  std::vector<StageTime> stages;     //!< (mesh), homogenize
+
   std::string summary() const;
 };
 

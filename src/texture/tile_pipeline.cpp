@@ -20,43 +20,52 @@ TileResult tile(const CellSource& source, const TileOptions& options, const Prog
   options.validate();
   StageLog log(progress);
   TileResult result;
-  result.cells = options.cells;
   result.cell = mesh_printable_cell(source, options.source, log).cell;
   const std::array<int, 3>& n = options.cells;
+  SurfaceCheck check;
   {
     auto stage = log.stage("tile");
     result.block = tile_surface(result.cell, n[0], n[1], n[2]);
-    result.check = check_surface(result.block);
+    check = check_surface(result.block);
   }
-  const SurfaceCheck& check = result.check;
   if (!check.closed || !check.manifold)
     throw InternalError("tiled surface of " + source.path + " is not a closed manifold (" +
                         std::to_string(check.boundary_edges) + " boundary edges, " +
                         std::to_string(check.non_manifold_edges) + " non-manifold edges, " +
                         std::to_string(check.non_manifold_vertices) + " non-manifold vertices)");
+  TileStats& st = result.stats;
+  const double cs = result.cell.cell_size_mm;
+  st.cells = n;
+  st.cell_size_mm = cs;
+  st.block_size_mm = {n[0] * cs, n[1] * cs, n[2] * cs};
+  st.resolution = result.cell.resolution;
+  st.cell = CellStats::of(result.cell);
+  st.surface_vertices = result.block.num_vertices();
+  st.surface_faces = result.block.num_faces();
+  st.closed = check.closed;
+  st.manifold = check.manifold;
+  st.volume_mm3 = check.volume;
   result.stages = log.times();
   return result;
 }
 
-Json TileResult::stats_json() const {
-  const std::array<int, 3>& n = cells;
-  const double s = cell.cell_size_mm;
+Json TileStats::to_json() const {
   Json stats;
-  stats["cells"] = n;
-  stats["cell_size_mm"] = s;
-  stats["block_size_mm"] = {n[0] * s, n[1] * s, n[2] * s};
-  stats["resolution"] = cell.resolution;
-  stats["cell"] = cell_json(cell);
-  stats["surface"] = {{"vertices", block.num_vertices()},
-                      {"faces", block.num_faces()},
-                      {"closed", check.closed},
-                      {"manifold", check.manifold},
-                      {"volume_mm3", check.volume}};
+  stats["cells"] = cells;
+  stats["cell_size_mm"] = cell_size_mm;
+  stats["block_size_mm"] = block_size_mm;
+  stats["resolution"] = resolution;
+  stats["cell"] = cell.to_json();
+  stats["surface"] = {{"vertices", surface_vertices},
+                      {"faces", surface_faces},
+                      {"closed", closed},
+                      {"manifold", manifold},
+                      {"volume_mm3", volume_mm3}};
   return stats;
 }
 
 std::string TileResult::summary() const {
-  const std::array<int, 3>& n = cells;
+  const std::array<int, 3>& n = stats.cells;
   const double s = cell.cell_size_mm;
   char line[200];
   std::snprintf(line, sizeof line, "%dx%dx%d cells of %.4g mm (%.4g x %.4g x %.4g mm), volume fraction %.4f", n[0],

@@ -20,15 +20,26 @@ struct TileOptions {
   void validate() const;  //!< InputError naming the CLI's option
 };
 
-struct TileResult {
+struct TileStats {
   std::array<int, 3> cells = {3, 3, 1};
+  double cell_size_mm = 0;
+  std::array<double, 3> block_size_mm = {0, 0, 0};
+  int resolution = 0;
+  CellStats cell;
+  int surface_vertices = 0, surface_faces = 0;
+  bool closed = false, manifold = false;
+  double volume_mm3 = 0;
+  //! report.json stats: cells, cell_size_mm, block_size_mm, resolution, cell {...},
+  //! surface {vertices, faces, closed, manifold, volume_mm3}.
+  Json to_json() const;
+};
+
+struct TileResult {
   CellMesh cell;      //!< the periodic cell (mm)
   Mesh block;         //!< the tiled surface (mm), closed and manifold
-  SurfaceCheck check;
+  TileStats stats;
   std::vector<StageTime> stages;  //!< mesh, tile
 
-  //! report.json stats: cells, cell_size_mm, block_size_mm, resolution, cell {...}, surface {...}.
-  Json stats_json() const;
   std::string summary() const;
 };
 
