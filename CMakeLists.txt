@@ -71,7 +71,10 @@ add_library(fabkit_options INTERFACE)
 target_compile_options(fabkit_options INTERFACE -Wall -Wextra -Wno-unused-parameter -Wno-restrict)
 if(FABKIT_SANITIZE)
   target_compile_options(fabkit_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                  -fno-sanitize-recover=undefined)
+                                                  -fno-sanitize-recover=undefined
+                                                  # the same objects from every clone: ccache
+                                                  # (scripts/build.sh) then serves a fresh clone
+                                                  "-fdebug-prefix-map=${CMAKE_SOURCE_DIR}=.")
   target_link_options(fabkit_options INTERFACE -fsanitize=address,undefined)
 endif()
 

@@ -8,5 +8,9 @@ jobs=${FABKIT_JOBS:-$(nproc)}
 export CCACHE_DIR=${CCACHE_DIR:-"$HOME/.cache/ccache"}
 # Paths relative to the checkout, so every clone (CI clones anew) shares one cache.
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-"$here"}
+# With -g (the sanitizer build) ccache also hashes the working directory, which differs per clone
+# and made every fresh clone rebuild the sanitizer tree from nothing; the CMake flags map the
+# checkout's path out of the debug info instead (-fdebug-prefix-map).
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 cmake --build "$build" -j "$jobs"
