@@ -13,3 +13,7 @@ fabkit_add_bench(bench_geodesic bench_geodesic.cpp fabkit_core_geometry)
 fabkit_add_bench(bench_texture bench_texture.cpp fabkit_texture)
 fabkit_add_bench(bench_linalg bench_linalg.cpp fabkit_core_base)
 fabkit_add_bench(bench_joinery bench_joinery.cpp fabkit_joinery)
+
+# Not a benchmark: the step study of tests/texture/test_shape_derivative.cpp (BENCHMARKS.md).
+add_executable(shape_derivative_study shape_derivative_study.cpp)
+target_link_libraries(shape_derivative_study PRIVATE fabkit_texture)

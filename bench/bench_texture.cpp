@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 
 #include "texture/enumerate.h"
+#include "texture/pattern_gradient.h"
 #include "texture/tet_homogenize.h"
 
 namespace {
@@ -55,6 +56,25 @@ void enumerate(benchmark::State& state) {
   state.counters["topologies"] = static_cast<double>(e.topologies.size());
 }
 
+// One gradient evaluation of the shape optimization (thesis §5.5: inflate, mesh, 6 cell problems,
+// shape derivative; the thesis: 4.75 s on one Xeon core) at the automatic resolution: bcc with
+// 1 mm bars, and the enumerated topology E1-E4 (2 offsets, 2 thicknesses) at 0.5 and 0.7 mm.
+void gradient(benchmark::State& state) {
+  using fabkit::texture::Pattern;
+  const double t = state.range(1) / 10.0;
+  const Pattern p = state.range(0) == 0 ? Pattern::from_topology({{0, 3}}, fabkit::texture::ThicknessOn::kNodes, t)
+                                        : Pattern::from_topology({{5, 8}}, fabkit::texture::ThicknessOn::kNodes, t);
+  fabkit::texture::PatternGradient g;
+  for (auto _ : state) g = fabkit::texture::pattern_gradient(p);
+  state.counters["resolution"] = g.resolution;
+  state.counters["tets"] = g.tets;
+  state.counters["parameters"] = static_cast<double>(g.dC.size());
+  state.counters["mesh_s"] = g.seconds_mesh;
+  state.counters["solve_s"] = g.seconds_solve;
+  state.counters["derivative_s"] = g.seconds_derivative;
+}
+
+BENCHMARK(gradient)->Args({0, 10})->Args({1, 5})->Args({1, 7})->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(enumerate)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(homogenize_cubic)->Args({30, 6})->Args({36, 8})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(homogenize)->Args({30, 6})->Args({36, 7})->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -10,7 +10,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 packages=(
   build-essential cmake ninja-build ccache pkg-config git python3
   libcgal-dev libcgal-demo libgmp-dev libmpfr-dev libboost-dev
-  libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev
+  libeigen3-dev libsuitesparse-dev libopenblas-dev libtbb-dev libceres-dev
   libpolyclipping-dev lib3mf-dev libzip-dev zlib1g-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest

@@ -54,6 +54,7 @@ void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& act
   add_enumerate_command(*texture, global, action);
   add_texture_homogenize_command(*texture, global, action);
   add_texture_tile_command(*texture, global, action);
+  add_texture_fit_command(*texture, global, action);
 }
 
 }  // namespace fabkit::cli

@@ -9,6 +9,11 @@ add_library(fabkit_texture STATIC
   tet_mesh.cpp
   tet_homogenize.cpp
   strut_field.cpp
+  shape_velocity.cpp
+  shape_derivative.cpp
+  pattern_gradient.cpp
+  fit.cpp
+  fit_svg.cpp
   cell_mesh.cpp
   cell_checks.cpp
   tiling.cpp
@@ -20,4 +25,4 @@ add_library(fabkit_texture STATIC
 )
 target_include_directories(fabkit_texture PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_core_io fabkit_options
-                                     PRIVATE nlohmann_json::nlohmann_json CHOLMOD::CHOLMOD)
+                                     PRIVATE nlohmann_json::nlohmann_json CHOLMOD::CHOLMOD Ceres::ceres)

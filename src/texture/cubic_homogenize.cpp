@@ -29,13 +29,15 @@ struct MirrorCase {
 
 struct CaseResult {
   Eigen::Matrix<double, 6, 1> column;  // C^H(:, strain) · |Y_octant|, before the volume division
+  Eigen::MatrixXd chi;                 // 3·nodes × strains, zero on the fixed dofs (fields only)
   int dofs = 0;
   double seconds_factor = 0.0, seconds_solve = 0.0;
 };
 
 }  // namespace
 
-TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& opt) {
+TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& opt,
+                                              CubicCellFields* fields) {
   const auto t0 = Clock::now();
   TetHomogenizationResult result;
   const auto [lo, hi] = homogenization_cell(mesh, opt);
@@ -163,6 +165,16 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
     out.seconds_factor = seconds_since(t1);
     const auto t2 = Clock::now();
     const Eigen::VectorXd chi = solver.solve(Eigen::VectorXd(f.col(mc.strain)));
+    if (fields) {
+      // The normal-strain case's mirror conditions hold for ε_yy and ε_zz too: solve those as well.
+      const std::vector<int> strains = mc.strain == 0 ? std::vector<int>{0, 1, 2} : std::vector<int>{mc.strain};
+      out.chi = Eigen::MatrixXd::Zero(3 * n_nodes, strains.size());
+      for (size_t k = 0; k < strains.size(); ++k) {
+        const Eigen::VectorXd x = k == 0 ? chi : solver.solve(Eigen::VectorXd(f.col(strains[k])));
+        for (int d = 0; d < 3 * n_nodes; ++d)
+          if (free_of[d] >= 0) out.chi(d, k) = x[free_of[d]];
+      }
+    }
     out.seconds_solve = seconds_since(t2);
     // Average stress for the unit strain: (|Y_s| C e − Fᵀ χ) (eq. 5.7 with K χ = F).
     out.column = solid_volume * c.col(mc.strain) - f.transpose() * chi;
@@ -207,6 +219,17 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
   result.dofs = std::max(axial.dofs, shear.dofs);
   result.seconds_factor = std::max(axial.seconds_factor, shear.seconds_factor);
   result.seconds_solve = std::max(axial.seconds_solve, shear.seconds_solve);
+  if (fields) {
+    fields->nodes = std::move(nodes);
+    fields->elements = std::move(elem);
+    fields->mesh_tets = std::move(octant_tets);
+    fields->centre = centre;
+    fields->cell_max = hi;
+    fields->octant_volume = octant_volume;
+    fields->chi.resize(3 * n_nodes, 4);
+    fields->chi << axial.chi, shear.chi;
+    fields->base_stiffness = c;
+  }
   return result;
 }
 

@@ -43,44 +43,71 @@ struct P2Element {
   double volume = 0.0;  //!< unsigned
 };
 
-//! Element matrices with the 4-point degree-2 rule, exact for straight-sided P2 tets (the
-//! integrands are quadratic). `c` is the 6×6 Voigt stiffness of the material.
-inline void p2_element(const std::array<Vec3, 4>& p, const Matrix6d& c, P2Element& out) {
+//! Gradients of the barycentric coordinates λ0..λ3 of a straight-sided tet (rows) and its
+//! signed volume.
+inline Eigen::Matrix<double, 4, 3> barycentric_gradients(const std::array<Vec3, 4>& p, double* volume = nullptr) {
   Eigen::Matrix3d jac;
   for (int q = 0; q < 3; ++q) jac.col(q) = p[q + 1] - p[0];
-  out.volume = std::abs(jac.determinant()) / 6.0;
+  if (volume) *volume = jac.determinant() / 6.0;
   const Eigen::Matrix3d inv = jac.inverse();  // rows: gradients of barycentric coordinates 1..3
   Eigen::Matrix<double, 4, 3> grad_lambda;
   grad_lambda.row(1) = inv.row(0);
   grad_lambda.row(2) = inv.row(1);
   grad_lambda.row(3) = inv.row(2);
   grad_lambda.row(0) = -(inv.row(0) + inv.row(1) + inv.row(2));
-  const double qa = 0.5854101966249685, qb = 0.1381966011250105, w = out.volume / 4.0;
+  return grad_lambda;
+}
+
+//! Gradients of the ten P2 shape functions (rows) at barycentric coordinates `lam`.
+inline Eigen::Matrix<double, 10, 3> p2_shape_gradients(const Eigen::Matrix<double, 4, 3>& grad_lambda,
+                                                       const double lam[4]) {
+  Eigen::Matrix<double, 10, 3> g;
+  for (int n = 0; n < 4; ++n) g.row(n) = (4.0 * lam[n] - 1.0) * grad_lambda.row(n);
+  for (int n = 4; n < 10; ++n) {
+    const int i = kP2Edge[n - 4][0], j = kP2Edge[n - 4][1];
+    g.row(n) = 4.0 * (lam[i] * grad_lambda.row(j) + lam[j] * grad_lambda.row(i));
+  }
+  return g;
+}
+
+//! The strain matrix B (6 × 30, Voigt with engineering shear, dofs node-major) for shape
+//! function gradients `g`: ε(u) = B u for the element's 30 nodal displacements.
+inline Eigen::Matrix<double, 6, 30> p2_strain_matrix(const Eigen::Matrix<double, 10, 3>& g) {
+  Eigen::Matrix<double, 6, 30> b = Eigen::Matrix<double, 6, 30>::Zero();
+  for (int n = 0; n < 10; ++n) {
+    const int col = 3 * n;
+    b(0, col) = g(n, 0);
+    b(1, col + 1) = g(n, 1);
+    b(2, col + 2) = g(n, 2);
+    b(3, col + 1) = g(n, 2);
+    b(3, col + 2) = g(n, 1);
+    b(4, col) = g(n, 2);
+    b(4, col + 2) = g(n, 0);
+    b(5, col) = g(n, 1);
+    b(5, col + 1) = g(n, 0);
+  }
+  return b;
+}
+
+//! The 4-point degree-2 rule on a tet: barycentric coordinates of point q (weights ¼ each).
+inline void tet_rule_degree2(int q, double lam[4]) {
+  const double qa = 0.5854101966249685, qb = 0.1381966011250105;
+  for (int k = 0; k < 4; ++k) lam[k] = k == q ? qa : qb;
+}
+
+//! Element matrices with the 4-point degree-2 rule, exact for straight-sided P2 tets (the
+//! integrands are quadratic). `c` is the 6×6 Voigt stiffness of the material.
+inline void p2_element(const std::array<Vec3, 4>& p, const Matrix6d& c, P2Element& out) {
+  double signed_volume = 0.0;
+  const Eigen::Matrix<double, 4, 3> grad_lambda = barycentric_gradients(p, &signed_volume);
+  out.volume = std::abs(signed_volume);
+  const double w = out.volume / 4.0;
   out.stiffness.setZero();
   out.strain_load.setZero();
-  Eigen::Matrix<double, 6, 30> b;
   for (int q = 0; q < 4; ++q) {
-    double lam[4] = {qb, qb, qb, qb};
-    lam[q] = qa;
-    Eigen::Matrix<double, 10, 3> g;
-    for (int n = 0; n < 4; ++n) g.row(n) = (4.0 * lam[n] - 1.0) * grad_lambda.row(n);
-    for (int n = 4; n < 10; ++n) {
-      const int i = kP2Edge[n - 4][0], j = kP2Edge[n - 4][1];
-      g.row(n) = 4.0 * (lam[i] * grad_lambda.row(j) + lam[j] * grad_lambda.row(i));
-    }
-    b.setZero();
-    for (int n = 0; n < 10; ++n) {
-      const int col = 3 * n;
-      b(0, col) = g(n, 0);
-      b(1, col + 1) = g(n, 1);
-      b(2, col + 2) = g(n, 2);
-      b(3, col + 1) = g(n, 2);
-      b(3, col + 2) = g(n, 1);
-      b(4, col) = g(n, 2);
-      b(4, col + 2) = g(n, 0);
-      b(5, col) = g(n, 1);
-      b(5, col + 1) = g(n, 0);
-    }
+    double lam[4];
+    tet_rule_degree2(q, lam);
+    const Eigen::Matrix<double, 6, 30> b = p2_strain_matrix(p2_shape_gradients(grad_lambda, lam));
     const Eigen::Matrix<double, 30, 6> bt_c = w * b.transpose() * c;
     out.stiffness.noalias() += bt_c * b;
     out.strain_load += bt_c;

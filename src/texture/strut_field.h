@@ -20,10 +20,21 @@ struct Strut {
 //! the depth inside).
 double round_cone_distance(const Vec3& p, const Strut& s);
 
+//! The round cone is the union of the spheres of centre a + λ(b − a) and radius ra + λ(rb − ra),
+//! λ ∈ [0, 1], and its distance is min over λ of |p − c(λ)| − r(λ). At the minimizing λ the
+//! envelope theorem gives the distance's derivatives by the bar's data:
+//!   ∂d/∂a = −(1 − λ) n,  ∂d/∂b = −λ n,  ∂d/∂ra = −(1 − λ),  ∂d/∂rb = −λ,  ∇_p d = n (|n| = 1).
+struct RoundConeGradient {
+  double distance = 0.0;  //!< round_cone_distance(p, s)
+  double lambda = 0.0;    //!< the minimizing λ ∈ [0, 1]
+  Vec3 normal = Vec3::Zero();  //!< unit ∇_p d (outward on the surface)
+};
+RoundConeGradient round_cone_gradient(const Vec3& p, const Strut& s);
+
 //! The bars of a wire network in cell units (radius = thickness/2 scaled to cell units at the
 //! network's cell_size_mm), with its periodic images that reach into the cell. InputError if
-//! the network has no thicknesses.
-std::vector<Strut> wire_struts(const WireNetwork& wire);
+//! the network has no thicknesses. `edge_of`, when given, receives each bar's edge in `wire`.
+std::vector<Strut> wire_struts(const WireNetwork& wire, std::vector<int>* edge_of = nullptr);
 
 //! Bars binned on a grid over a box: a point's distance is the minimum over its bin's bars,
 // capped at `cap`. A bar is in every bin its bounding box, grown by its radius and the cap,
@@ -54,16 +65,34 @@ class StrutField {
   }
 
   double operator()(const Vec3& p) const {
-    int b[3];
-    for (int k = 0; k < 3; ++k)
-      b[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_[k])), 0, bins_ - 1);
     double d = cap_;
-    for (int s : lists_[(static_cast<size_t>(b[0]) * bins_ + b[1]) * bins_ + b[2]])
-      d = std::min(d, round_cone_distance(p, struts_[s]));
+    for (int s : bin_of(p)) d = std::min(d, round_cone_distance(p, struts_[s]));
     return d;
   }
 
+  //! The bar nearest to p (the minimum of the field), or −1 where the field is at its cap.
+  int nearest(const Vec3& p) const {
+    double d = cap_;
+    int best = -1;
+    for (int s : bin_of(p)) {
+      const double ds = round_cone_distance(p, struts_[s]);
+      if (ds < d) {
+        d = ds;
+        best = s;
+      }
+    }
+    return best;
+  }
+  const std::vector<Strut>& struts() const { return struts_; }
+
  private:
+  const std::vector<int>& bin_of(const Vec3& p) const {
+    int b[3];
+    for (int k = 0; k < 3; ++k)
+      b[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_[k])), 0, bins_ - 1);
+    return lists_[(static_cast<size_t>(b[0]) * bins_ + b[1]) * bins_ + b[2]];
+  }
+
   std::vector<Strut> struts_;
   Vec3 lo_, cell_;
   int bins_;

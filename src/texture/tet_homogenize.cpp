@@ -414,7 +414,6 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
   // Element matrices with the 4-point degree-2 rule (exact: gradients of P2 are linear).
   const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
   const double lambda = c(0, 1), mu = c(3, 3);
-  const double qa = 0.5854101966249685, qb = 0.1381966011250105;
   Block6 load = Block6::Zero(n_dofs, 6);
   double solid_volume = 0.0;
   // The coarse space needs only the mesh and the node classes: build and factor it on a second
@@ -441,19 +440,13 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
   Eigen::Matrix<double, 30, 30> ke;
   for (int t = 0; t < nt; ++t) {
     const auto& v = mesh.tets[t];
-    Eigen::Matrix3d jac;
-    for (int q = 0; q < 3; ++q) jac.col(q) = mesh.nodes[v[q + 1]] - mesh.nodes[v[0]];
-    const double det = jac.determinant();
-    const double vol = std::abs(det) / 6.0;
+    double signed_volume = 0.0;
+    const Eigen::Matrix<double, 4, 3> grad_lambda = barycentric_gradients(
+        {mesh.nodes[v[0]], mesh.nodes[v[1]], mesh.nodes[v[2]], mesh.nodes[v[3]]}, &signed_volume);
+    const double vol = std::abs(signed_volume);
     if (!(vol > 1e-14 * cell_volume))
       throw InputError("tet mesh has a degenerate tetrahedron (" + std::to_string(t) + ")");
     solid_volume += vol;
-    const Eigen::Matrix3d inv = jac.inverse();  // rows: gradients of barycentric coords 1..3
-    Eigen::Matrix<double, 4, 3> grad_lambda;
-    grad_lambda.row(1) = inv.row(0);
-    grad_lambda.row(2) = inv.row(1);
-    grad_lambda.row(3) = inv.row(2);
-    grad_lambda.row(0) = -(inv.row(0) + inv.row(1) + inv.row(2));
     // s(p, q) = Σ w ∇φ_p ∇φ_qᵀ over the quadrature points, then the isotropic blocks from it.
     Eigen::Matrix<double, 10, 3> g_sum = Eigen::Matrix<double, 10, 3>::Zero();
     Eigen::Matrix<double, 10, 10> s[3][3];
@@ -463,14 +456,9 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
     const double w = vol / 4.0;
     if (!iterative) ke.setZero();
     for (int q = 0; q < 4; ++q) {
-      double lam[4] = {qb, qb, qb, qb};
-      lam[q] = qa;
-      Eigen::Matrix<double, 10, 3> g;
-      for (int n = 0; n < 4; ++n) g.row(n) = (4.0 * lam[n] - 1.0) * grad_lambda.row(n);
-      for (int n = 4; n < 10; ++n) {
-        const int i = kEdge[n - 4][0], j = kEdge[n - 4][1];
-        g.row(n) = 4.0 * (lam[i] * grad_lambda.row(j) + lam[j] * grad_lambda.row(i));
-      }
+      double lam[4];
+      tet_rule_degree2(q, lam);
+      const Eigen::Matrix<double, 10, 3> g = p2_shape_gradients(grad_lambda, lam);
       g_sum += w * g;
       if (iterative) {
         for (int i = 0; i < 3; ++i)
@@ -479,19 +467,7 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
         // The direct path keeps the plain Bᵀ C B product: cells with a zero-energy mode that is
         // not a translation (a bar free to spin about its axis, orthogonal to every load) then
         // still factor as before, where a rounding change can flip CHOLMOD's last pivot sign.
-        b.setZero();
-        for (int n = 0; n < 10; ++n) {
-          const int col = 3 * n;
-          b(0, col) = g(n, 0);
-          b(1, col + 1) = g(n, 1);
-          b(2, col + 2) = g(n, 2);
-          b(3, col + 1) = g(n, 2);
-          b(3, col + 2) = g(n, 1);
-          b(4, col) = g(n, 2);
-          b(4, col + 2) = g(n, 0);
-          b(5, col) = g(n, 1);
-          b(5, col + 1) = g(n, 0);
-        }
+        b = p2_strain_matrix(g);
         const Eigen::Matrix<double, 30, 6> bt_c = b.transpose() * c;
         ke.noalias() += w * bt_c * b;
       }

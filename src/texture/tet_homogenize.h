@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <vector>
 
 #include "texture/elasticity.h"  // Matrix6d and the Voigt convention
 #include "texture/tet_mesh.h"
@@ -68,6 +70,21 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
 //!   γ_yz: u_x = 0 on every plane, u_z = 0 on the y planes, u_y = 0 on the z planes.
 //! One eighth of the tets, two direct factorizations (run on two threads). Throws InputError if
 //! the node set is not O_h-symmetric, or as homogenize_tets. `iterations` is 0.
-TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& options = {});
+//! The octant solutions of homogenize_cubic_cell, for the shape derivative (shape_derivative.h).
+struct CubicCellFields {
+  std::vector<Vec3> nodes;                   //!< quadratic nodes of the octant, mm
+  std::vector<std::array<int, 10>> elements; //!< octant tets as P2 elements (p2_element.h order)
+  std::vector<int> mesh_tets;                //!< per element: its tet in the input mesh
+  Vec3 centre = Vec3::Zero();                //!< the cell centre; the octant is x, y, z ≥ centre
+  Vec3 cell_max = Vec3::Zero();
+  double octant_volume = 0.0;                //!< |Y| / 8
+  //! Periodic fluctuations χ (K χ = F, so the total strain is e − ε(χ)), 3 rows per node, for the
+  //! unit strains ε_xx, ε_yy, ε_zz (the normal-strain mirror case serves all three) and γ_yz.
+  Eigen::MatrixXd chi;  //!< 3·nodes × 4
+  Matrix6d base_stiffness = Matrix6d::Zero();
+};
+
+TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomogenizationOptions& options = {},
+                                              CubicCellFields* fields = nullptr);
 
 }  // namespace fabkit::texture

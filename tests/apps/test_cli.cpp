@@ -966,3 +966,60 @@ TEST(Cli, FlexmoldInfeasibleStretchLimitExitsWithCode3AndNoOutput) {
 
 }  // namespace
 }  // namespace fabkit
+
+namespace fabkit {
+namespace {
+
+TEST(Cli, TextureFitRecoversAHomogenizedTarget) {
+  // The target is the cross homogenized at 1 mm bars (its report.json as --C); the fit starts from
+  // 1.3 mm bars and must find S^H within 0.5 % (thesis §5.5).
+  const std::string d = testing::temp_dir();
+  const RunResult h = run("texture homogenize -q " + pattern_path("cross.json") + " --resolution 12 -o " + d + "/h");
+  ASSERT_EQ(h.code, 0) << h.err;
+  std::string start = slurp(pattern_path("cross.json"));
+  const auto at = start.find("\"default_thickness_mm\": 1.0");
+  ASSERT_NE(at, std::string::npos);
+  start.replace(at, 27, "\"default_thickness_mm\": 1.3");
+  write_file(d + "/start.json", start);
+  const RunResult r = run("texture fit -q " + d + "/start.json --C " + d + "/h/report.json --resolution 12 -o " + d + "/f");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto stats = stats_of(d + "/f");
+  EXPECT_LT(stats["relative_error"].get<double>(), 0.005);
+  EXPECT_TRUE(stats["reached"].get<bool>());
+  EXPECT_GE(stats["iterations"].get<int>(), 1);
+  EXPECT_EQ(stats["J"].size(), stats["path"].size());
+  EXPECT_LT(stats["J"].back().get<double>(), stats["J"].front().get<double>());
+  for (const char* key : {"E", "nu", "G", "anisotropy", "seconds", "gradient_evaluations"})
+    EXPECT_TRUE(stats.contains(key)) << key;
+  // The fitted pattern is a pattern file again, and homogenizes to the reported tensor.
+  const RunResult again = run("texture homogenize -q " + d + "/f/pattern.json --resolution 12 -o " + d + "/h2");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_NEAR(stats_of(d + "/h2")["E"][0].get<double>(), stats["E"].get<double>(), 1e-6 * stats["E"].get<double>());
+  EXPECT_EQ(slurp(d + "/f/convergence.svg").rfind("<svg", 0), 0u);
+}
+
+TEST(Cli, TextureFitSaysWhenATargetIsOutOfReach) {
+  // Stiffer than the base material itself: exit 3, with the closest point reached in the report.
+  const std::string d = testing::temp_dir();
+  const RunResult r = run("texture fit -q " + pattern_path("cross.json") +
+                          " --E 400MPa --nu 0.3 --resolution 12 --max-iterations 3 -o " + d + "/f");
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("cross.json"), std::string::npos) << r.err;
+  const auto stats = stats_of(d + "/f");
+  EXPECT_FALSE(stats["reached"].get<bool>());
+  EXPECT_GT(stats["relative_error"].get<double>(), 0.02);
+  // Malformed targets: exit 2, one line, no output.
+  write_file(d + "/bad.json", "{\"C\": [[1, 2], [3]]}");
+  for (const std::string& target : {std::string("--E 3MPa"), std::string("--E 3MPa --nu 0.7"),
+                                    std::string("--E -3MPa --nu 0.1"), "--C " + d + "/bad.json",
+                                    "--C " + d + "/missing.json", std::string("--E 3MPa --nu 0.1 --C x.json")}) {
+    const RunResult bad = run("texture fit -q " + pattern_path("cross.json") + " " + target + " -o " + d + "/b");
+    EXPECT_EQ(bad.code, 2) << target << ": " << bad.err;
+    EXPECT_EQ(count_lines(bad.err), 1) << bad.err;
+    EXPECT_FALSE(fs::exists(d + "/b")) << target;
+  }
+}
+
+}  // namespace
+}  // namespace fabkit
