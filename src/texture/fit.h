@@ -4,9 +4,11 @@
 //                                regularization term ... picks a unique solution")
 // with Ceres' Levenberg–Marquardt, residuals the entries of S^H − S* (weighted so that their
 // squares sum to the Frobenius norm of the rank-4 tensors), Jacobian dS^H = −S^H dC^H S^H from the
-// shape derivative (eqs. 5.13–5.14). Only admissible points are evaluated: a step that leaves the
-// parameter bounds is projected back (Ceres' bounds), one that breaks a node's implied barycentric
-// bound, d_min, the no-self-intersection rule, the support test of §5.3 or the connected,
+// shape derivative (eqs. 5.13–5.14). Only admissible points are evaluated: thicknesses are
+// projected back into their bounds (at least d_min; Ceres' bounds); offsets move only in directions
+// that keep the start's same-level ties along edges (the support test of §5.3 would fail on
+// either side of most ties, fit.cpp); a step that breaks an offset bound (the implied barycentric
+// coordinate included), the no-self-intersection rule, the support test or the connected,
 // void-free solid is rejected (the step shrinks), so every point reported can be printed.
 #pragma once
 

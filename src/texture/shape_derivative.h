@@ -5,7 +5,10 @@
 // where ∂ω is the material boundary inside the tiling (the cuts by the cell faces are not
 // boundary). The integrand's strain factors are linear on each P2 tet (§5.5 "Numerical
 // computation"); the quadrature is a degree-5 triangle rule, exact for them times a linear v·n,
-// with v·n evaluated at the quadrature points.
+// with v·n evaluated at the quadrature points. Measured against remeshed differences this
+// boundary form is 12–37 % off on cells with bar junctions (the P2 strains at their re-entrant
+// creases), so the default is the volume form below, the exact derivative of the discrete C^H
+// (BENCHMARKS.md, "2026-12-20 03:00").
 #pragma once
 
 #include <vector>
