@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole fast test suite, from nothing: installs what is missing, builds (Release) and runs the
-# tests, then builds again with ASan+UBSan and runs the same fast suite under the sanitizers, less the
-# numerically heavy checks (label "numeric": differences of remeshed cells, fits).
+# tests, then builds again with ASan+UBSan and runs the same fast suite under the sanitizers (that
+# tree leaves out the numerically heavy checks, tests/CMakeLists.txt, and the Python module).
 # Usage: scripts/test.sh            (FABKIT_SKIP_SANITIZE=1 to skip the sanitizer pass)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,6 +15,6 @@ if [ "${FABKIT_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== fast suite (ASan+UBSan) =="
   bash scripts/build.sh "$here/build-asan" -DFABKIT_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir "$here/build-asan" -L fast -LE numeric -j "$(nproc)" --output-on-failure --timeout 1200
+    ctest --test-dir "$here/build-asan" -L fast -j "$(nproc)" --output-on-failure --timeout 1200
 fi
 echo "test.sh: all green in $(( $(date +%s) - start )) s"

@@ -20,7 +20,7 @@ target_compile_definitions(fabkit_testing PRIVATE
 function(fabkit_add_test name source label)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} fabkit_testing GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 fabkit_add_test(test_mesh core/test_mesh.cpp fast fabkit_core_base)
@@ -43,10 +43,12 @@ fabkit_add_test(test_voxel_homogenize texture/test_voxel_homogenize.cpp fast fab
 fabkit_add_test(test_tet_homogenize texture/test_tet_homogenize.cpp fast fabkit_texture)
 fabkit_add_test(test_cell_mesh texture/test_cell_mesh.cpp fast fabkit_texture fabkit_core_repair)
 fabkit_add_test(test_shape_derivative texture/test_shape_derivative.cpp fast fabkit_texture)
-# Numerically heavy checks (tens of meshes and cell problems): in the Release pass, not the
-# sanitizer one (scripts/test.sh).
-fabkit_add_test(test_shape_derivative_fd texture/test_shape_derivative_fd.cpp "fast;numeric" fabkit_texture)
-fabkit_add_test(test_fit texture/test_fit.cpp "fast;numeric" fabkit_texture)
+# Numerically heavy checks (tens of meshes and cell problems, 10× slower instrumented): in the
+# Release pass only; the sanitizer tree runs the unit checks of the same code.
+if(NOT FABKIT_SANITIZE)
+  fabkit_add_test(test_shape_derivative_fd texture/test_shape_derivative_fd.cpp fast fabkit_texture)
+  fabkit_add_test(test_fit texture/test_fit.cpp fast fabkit_texture)
+endif()
 fabkit_add_test(test_slicer apps/test_slicer.cpp slow fabkit_core_base fabkit_core_io)
 target_link_libraries(test_slicer PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_slicer fabkit)

@@ -1,7 +1,7 @@
 // Shape velocities and derivatives against differences of remeshed cells (thesis §5.5): the
 // velocities predict the volume change of meshes at p ± h, and dC^H matches central differences
-// of the homogenized C^H (cross and bcc). Numerically heavy (tens of meshes and cell problems), so left out of the
-// sanitizer pass (label "numeric"); the unit checks are in test_shape_derivative.cpp.
+// of the homogenized C^H (cross and bcc). Numerically heavy (tens of meshes and cell problems), so
+// not built in the sanitizer tree; the unit checks are in test_shape_derivative.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
