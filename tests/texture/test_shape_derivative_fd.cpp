@@ -17,6 +17,19 @@
 namespace fabkit::texture {
 namespace {
 
+// (f(p + h e_a) − f(p − h e_a)) / 2h for a function of the pattern.
+template <class F>
+auto central_difference(const Pattern& pattern, size_t a, double h, F f) {
+  const auto at = [&](double step) {
+    Pattern moved = pattern;
+    std::vector<double> p = pattern.parameters();
+    p[a] += step;
+    moved.set_parameters(p);
+    return f(moved);
+  };
+  return decltype(at(h))((at(h) - at(-h)) / (2 * h));
+}
+
 bool on_cell_face(const Mesh& m, int f, double size) {
   for (int a = 0; a < 3; ++a)
     for (double plane : {0.0, size}) {
@@ -58,15 +71,8 @@ TEST(ShapeVelocity, PredictsTheVolumeChangeWithinOnePercent) {
       // Central differences at h and 2h, extrapolated (D(h) = D + c h² + …): the union's volume
       // curves strongly in some offsets (an interior node's bars sliding over each other).
       const auto central = [&](double h) {
-        double volume[2];
-        for (int s = 0; s < 2; ++s) {
-          Pattern moved = c.pattern;
-          std::vector<double> p = p0;
-          p[a] += s == 0 ? h : -h;
-          moved.set_parameters(p);
-          volume[s] = mesh_cell(expand_pattern(moved), fine).volume_mm3;
-        }
-        return (volume[0] - volume[1]) / (2 * h);
+        return central_difference(c.pattern, a, h,
+                                  [&](const Pattern& q) { return mesh_cell(expand_pattern(q), fine).volume_mm3; });
       };
       difference[a] = (4 * central(0.02) - central(0.04)) / 3;
     }
@@ -123,15 +129,8 @@ TEST(ShapeDerivative, MatchesCentralDifferencesOfHomogenizedC) {
     ASSERT_EQ(base.dc.size(), p0.size());
     for (size_t a = 0; a < p0.size(); ++a) {
       const double h = info[a].name.find("thickness") != std::string::npos ? 0.06 : 0.1;
-      Matrix6d side[2];
-      for (int s = 0; s < 2; ++s) {
-        Pattern moved = c.pattern;
-        std::vector<double> p = p0;
-        p[a] += s == 0 ? h : -h;
-        moved.set_parameters(p);
-        side[s] = evaluate(moved, base.resolution, false).c;
-      }
-      const Matrix6d fd = (side[0] - side[1]) / (2 * h);
+      const Matrix6d fd = central_difference(
+          c.pattern, a, h, [&](const Pattern& q) -> Matrix6d { return evaluate(q, base.resolution, false).c; });
       const double error = (base.dc[a] - fd).norm() / fd.norm();
       const double error_boundary = (base.dc_boundary[a] - fd).norm() / fd.norm();
       std::printf("%s %s h %.3f: dC11 %.4f / %.4f, dC12 %.4f / %.4f, dC44 %.4f / %.4f: %.2f %% (eq. 5.13 on the "
