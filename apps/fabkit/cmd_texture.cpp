@@ -55,6 +55,7 @@ void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& act
   add_texture_homogenize_command(*texture, global, action);
   add_texture_tile_command(*texture, global, action);
   add_texture_fit_command(*texture, global, action);
+  add_texture_library_commands(*texture, global, action);
 }
 
 }  // namespace fabkit::cli

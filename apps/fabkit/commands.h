@@ -27,6 +27,7 @@ void add_field_command(CLI::App& app, const GlobalOptions& global, Action& actio
 void add_texture_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_texture_tile_command(CLI::App& texture, const GlobalOptions& global, Action& action);
 void add_texture_fit_command(CLI::App& texture, const GlobalOptions& global, Action& action);
+void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global, Action& action);
 void add_texture_homogenize_command(CLI::App& texture, const GlobalOptions& global, Action& action);
 void add_joinery_command(CLI::App& app, const GlobalOptions& global, Action& action);
 void add_flexmold_command(CLI::App& app, const GlobalOptions& global, Action& action);

@@ -12,7 +12,7 @@ set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS
 target_link_libraries(fabkit_core_base PRIVATE CHOLMOD::CHOLMOD nlohmann_json::nlohmann_json fmt::fmt ${CMAKE_DL_LIBS})
 
 fabkit_core_part(fabkit_core_io io/mesh_io.cpp io/format_common.cpp io/off.cpp io/obj.cpp io/ply.cpp io/stl.cpp
-                 io/export_3mf.cpp io/export_glb.cpp io/text_output.cpp)
+                 io/export_3mf.cpp io/export_glb.cpp io/text_output.cpp shards.cpp)
 target_link_libraries(fabkit_core_io PUBLIC fabkit_core_base PRIVATE PkgConfig::LIB3MF TinyGLTF::TinyGLTF fmt::fmt)
 
 fabkit_core_part(fabkit_core_geometry operators.cpp geodesic.cpp spatial_cgal.cpp slicing.cpp polygon2.cpp)

@@ -12,8 +12,13 @@ add_library(fabkit_texture STATIC
   shape_velocity.cpp
   shape_derivative.cpp
   pattern_gradient.cpp
+  admissible.cpp
   fit.cpp
   fit_svg.cpp
+  library_sweep.cpp
+  coverage.cpp
+  library.cpp
+  library_svg.cpp
   cell_mesh.cpp
   cell_checks.cpp
   tiling.cpp

@@ -381,21 +381,21 @@ class BaseMesher {
   int snapped_ = 0, dropped_ = 0;
 };
 
+int automatic_resolution(const WireNetwork& wire, const CellMeshOptions& options) {
+  double r_min = 1e30;
+  for (const Strut& s : wire_struts(wire)) r_min = std::min({r_min, s.ra, s.rb});
+  if (wire.edges.empty() || !(r_min > 0)) throw InputError("wire network has a bar of zero thickness");
+  const int n = static_cast<int>(std::ceil(2.0 * options.cells_per_radius / r_min));
+  return std::max(8, n + (n % 2));
+}
+
 CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   if (wire.edges.empty()) throw InputError("wire network has no edges");
   check_symmetric(wire, 1e-7);
   const std::vector<Strut> all_struts = wire_struts(wire);
-  double r_min = 1e30;
-  for (const Strut& s : all_struts) r_min = std::min({r_min, s.ra, s.rb});
-  if (!(r_min > 0)) throw InputError("wire network has a bar of zero thickness");
-
   CellMesh cell;
   cell.cell_size_mm = options.cell_size_mm > 0 ? options.cell_size_mm : wire.cell_size_mm;
-  int n = options.resolution;
-  if (n <= 0) {
-    n = static_cast<int>(std::ceil(2.0 * options.cells_per_radius / r_min));
-    n = std::max(8, n + (n % 2));
-  }
+  const int n = options.resolution > 0 ? options.resolution : automatic_resolution(wire, options);
   if (n % 2 != 0 || n < 2) throw InputError("cell mesh resolution must be an even number >= 2");
   if (n > 400) throw InputError("cell mesh resolution " + std::to_string(n) + " is above the supported 400");
   cell.resolution = n;

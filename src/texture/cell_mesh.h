@@ -75,6 +75,9 @@ struct CellMesh {
   int enclosed_voids = 0;
 };
 
+//! The resolution mesh_cell picks when options.resolution is 0 (see CellMeshOptions).
+int automatic_resolution(const WireNetwork& wire, const CellMeshOptions& options = {});
+
 //! Inflates and meshes a wire network. Throws InputError if the network is not O_h-symmetric,
 //! lacks thicknesses, or yields no material.
 CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options = {});

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "texture/admissible.h"
 #include "texture/shape_velocity.h"
 
 namespace fabkit::texture {
@@ -34,22 +35,6 @@ class Evaluator {
     gradient_options_.resolution = options.resolution;
   }
 
-  //! Why p is not admissible ("" if it is), before any meshing.
-  std::string geometric_reason(const Pattern& p) const {
-    try {
-      validate_pattern(p);
-    } catch (const InputError& e) {
-      return e.what();
-    }
-    const double scale = cell_size() / p.cell_size_mm;
-    for (double t : p.thickness_mm)
-      if (t * scale < options_.d_min_mm * (1 - 1e-12))
-        return "a bar " + std::to_string(t * scale) + " mm thick is below d_min " + std::to_string(options_.d_min_mm) +
-               " mm";
-    if (!support_test(expand_pattern(p)).printable) return "a node has no supporting node (support test, §5.3)";
-    return "";
-  }
-
   //! The evaluation at p, or nullopt (with `reason`) if p is not admissible.
   const PatternGradient* evaluate(const std::vector<double>& p, std::string* reason = nullptr) {
     auto it = cache_.find(p);
@@ -59,7 +44,7 @@ class Evaluator {
       std::string why;
       try {
         pattern.set_parameters(p);
-        why = geometric_reason(pattern);
+        why = inadmissible_reason(pattern, options_.cell_size_mm, options_.d_min_mm);
         if (why.empty()) {
           g = pattern_gradient(pattern, gradient_options_);
           ++evaluations_;
