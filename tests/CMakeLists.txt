@@ -32,6 +32,7 @@ fabkit_add_test(test_field core/test_field.cpp fast fabkit_core_field)
 fabkit_add_test(test_geodesic core/test_geodesic.cpp fast fabkit_core_geometry)
 fabkit_add_test(test_spatial core/test_spatial.cpp fast fabkit_core_geometry)
 fabkit_add_test(test_polygon2 core/test_polygon2.cpp fast fabkit_core_geometry)
+fabkit_add_test(test_shards core/test_shards.cpp fast fabkit_core_io)
 fabkit_add_test(test_cli apps/test_cli.cpp fast fabkit_core_base)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_cli fabkit)
@@ -43,6 +44,8 @@ fabkit_add_test(test_voxel_homogenize texture/test_voxel_homogenize.cpp fast fab
 fabkit_add_test(test_tet_homogenize texture/test_tet_homogenize.cpp fast fabkit_texture)
 fabkit_add_test(test_cell_mesh texture/test_cell_mesh.cpp fast fabkit_texture fabkit_core_repair)
 fabkit_add_test(test_shape_derivative texture/test_shape_derivative.cpp fast fabkit_texture)
+fabkit_add_test(test_coverage texture/test_coverage.cpp fast fabkit_texture)
+fabkit_add_test(test_library_sweep texture/test_library_sweep.cpp fast fabkit_texture)
 # Numerically heavy checks (tens of meshes and cell problems, 10× slower instrumented): in the
 # Release pass only; the sanitizer tree runs the unit checks of the same code.
 if(NOT FABKIT_SANITIZE)

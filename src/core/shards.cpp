@@ -28,7 +28,7 @@ ShardSpec parse_shard(const std::string& text, const std::string& option) {
 }
 
 std::string text_fingerprint(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;
   for (unsigned char c : text) {
     h ^= c;
     h *= 1099511628211ull;

@@ -1,0 +1,98 @@
+// The geometry sweeps of thesis §5.3 steps 1 and 4 (texture/library_sweep.h): variants lie on
+// the grid, are admissible and distinct, the same on every call, and the whole grid is visited
+// when it is small; homogenized points respect the Voigt bound E ≤ φ E_b.
+#include "texture/library_sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "texture/admissible.h"
+
+namespace fabkit::texture {
+namespace {
+
+const Enumeration& topologies() {
+  static const Enumeration e = enumerate_topologies();
+  return e;
+}
+
+const EnumeratedTopology& first_where(bool (*pred)(const EnumeratedTopology&)) {
+  for (const EnumeratedTopology& t : topologies().topologies)
+    if (pred(t)) return t;
+  throw std::runtime_error("no such topology");
+}
+
+int offset_dofs(const EnumeratedTopology& t) {
+  int d = 0;
+  for (int n : t.node_orbits) d += base_nodes()[n].dofs();
+  return d;
+}
+
+TEST(LibrarySweep, VariantsLieOnTheGridAreAdmissibleDistinctAndRepeatable) {
+  const EnumeratedTopology& t =
+      first_where([](const EnumeratedTopology& t) { return offset_dofs(t) >= 3 && t.printable_at_default; });
+  SweepGrid grid{{0.2, 0.35, 0.5, 0.65, 0.8}, {0.3, 0.7}, 12, 400, 16};
+  const SweepMaterial m;
+  TopologySweep counts;
+  const std::vector<Pattern> v = sweep_variants(topology_pattern(t, m), grid, m, &counts);
+  ASSERT_FALSE(v.empty());
+  EXPECT_LE(v.size(), 12u);
+  EXPECT_EQ(counts.tried, static_cast<int>(v.size()) + counts.inadmissible);
+  std::set<std::vector<double>> seen;
+  const int offsets = offset_dofs(t);
+  for (const Pattern& p : v) {
+    EXPECT_EQ(inadmissible_reason(p, m.cell_size_mm, m.d_min_mm), "");
+    const std::vector<double> q = p.parameters();
+    for (int i = 0; i < static_cast<int>(q.size()); ++i) {
+      const auto& values = i < offsets ? grid.offsets : grid.thicknesses_mm;
+      EXPECT_NE(std::find(values.begin(), values.end(), q[i]), values.end()) << i << " " << q[i];
+    }
+    EXPECT_TRUE(seen.insert(q).second);
+  }
+  const std::vector<Pattern> again = sweep_variants(topology_pattern(t, m), grid, m);
+  ASSERT_EQ(again.size(), v.size());
+  for (size_t k = 0; k < v.size(); ++k) EXPECT_EQ(again[k].parameters(), v[k].parameters());
+}
+
+TEST(LibrarySweep, ASmallGridIsVisitedWhole) {
+  // Vertex nodes only: no offsets, so the grid is the thicknesses of the node orbits.
+  const EnumeratedTopology& t = first_where([](const EnumeratedTopology& t) {
+    return offset_dofs(t) == 0 && t.node_orbits.size() >= 2 && t.printable_at_default;
+  });
+  SweepGrid grid{{0.5}, {0.3, 0.5, 0.7}, 1000, 400, 16};
+  const SweepMaterial m;
+  TopologySweep counts;
+  const std::vector<Pattern> v = sweep_variants(topology_pattern(t, m), grid, m, &counts);
+  double points = 1;
+  for (size_t k = 0; k < t.node_orbits.size(); ++k) points *= 3;
+  EXPECT_EQ(counts.grid_points, points);
+  EXPECT_EQ(counts.tried, static_cast<int>(points));
+  EXPECT_EQ(static_cast<double>(v.size() + counts.inadmissible), points);
+}
+
+TEST(LibrarySweep, PointsRespectTheVoigtBound) {
+  // C^H ≼ φ C_b (Voigt), hence 1/E = S_11 ≥ 1/(φ E_b) in every axis: E ≤ φ E_b.
+  const EnumeratedTopology& t =
+      first_where([](const EnumeratedTopology& t) { return offset_dofs(t) >= 1 && t.printable_at_default; });
+  SweepGrid grid{{0.35, 0.5, 0.65}, {0.5, 0.7}, 3, 400, 10};
+  const SweepMaterial m;
+  const TopologySweep s = sweep_topology(t, grid, m);
+  ASSERT_FALSE(s.points.empty());
+  for (const SweepPoint& p : s.points) {
+    EXPECT_GT(p.E, 0);
+    EXPECT_LT(p.E, p.volume_fraction * m.youngs_modulus_mpa);
+    EXPECT_GT(p.anisotropy, 0);
+    EXPECT_GT(p.nu, -1);
+    EXPECT_LT(p.nu, 0.5);
+  }
+  // The JSON round trip keeps every figure.
+  const TopologySweep back = TopologySweep::from_json(s.to_json());
+  ASSERT_EQ(back.points.size(), s.points.size());
+  EXPECT_EQ(back.points[0].parameters, s.points[0].parameters);
+  EXPECT_EQ(back.points[0].E, s.points[0].E);
+}
+
+}  // namespace
+}  // namespace fabkit::texture
