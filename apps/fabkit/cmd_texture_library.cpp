@@ -139,6 +139,7 @@ int run_lookup(const LookupArgs& args, const GlobalOptions& global) {
     f.cell_size_mm = lib.material.cell_size_mm;
     f.d_min_mm = lib.material.d_min_mm;
     f.max_iterations = args.max_iterations;
+    f.resolution = lib.resolution;
     const texture::FitResult fit =
         texture::fit_pattern(entry.pattern, texture::FitTarget::isotropic(E, args.poisson), f, progress.callback());
     report.add_stages(fit.stages);
@@ -202,6 +203,9 @@ void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global
   build->add_option("--max-iterations", b->options.fit_max_iterations, "Levenberg-Marquardt iterations per fit")
       ->capture_default_str();
   build->add_option("--fit-resolution", b->options.fit_max_resolution, "Mesher resolution of the fits at most")
+      ->capture_default_str();
+  build->add_option("--resolution", b->options.resolution,
+                    "Mesher resolution of the entries and of lookups' fits (0: automatic)")
       ->capture_default_str();
   add_material_options(build, b->material);
   build->callback([b, &global, &action] { action = [b, &global] { return run_build(*b, global); }; });

@@ -41,13 +41,17 @@ struct TargetFit {
 };
 
 // Step 5 for one target: fits from the nearest seeds until one gives an entry. The entry's
-// figures are those `texture homogenize` gives the pattern (its automatic resolution); when the
-// fit ran coarser, a short fit at that resolution polishes what the coarse one found.
+// figures are those at the entry resolution (by default the pattern's automatic one, what
+// `texture homogenize` uses); when the fit ran coarser (fit_max_resolution), a short fit at the
+// entry resolution polishes what the coarse one found.
 TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, const LibraryOptions& o,
                      const std::vector<EnumeratedTopology>& topologies) {
   const auto t0 = std::chrono::steady_clock::now();
   TargetFit out;
   const FitTarget target = FitTarget::isotropic(E, nu);
+  auto entry_resolution = [&](const Pattern& p) {
+    return o.resolution > 0 ? o.resolution : automatic_resolution(expand_pattern(p));
+  };
   for (const SweepPoint& seed : seeds) {
     Json attempt = {{"seed_topology", seed.topology}, {"seed_E", seed.E}, {"seed_nu", seed.nu}};
     try {
@@ -61,25 +65,26 @@ TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, 
       f.d_min_mm = o.material.d_min_mm;
       f.max_iterations = o.fit_max_iterations;
       f.tolerance = o.tolerance;
-      f.resolution = std::min(automatic_resolution(expand_pattern(start)), o.fit_max_resolution);
+      f.resolution = std::min(entry_resolution(start), o.fit_max_resolution);
       FitResult fit = fit_pattern(start, target, f);
       out.gradient_evaluations += fit.stats.gradient_evaluations;
       Pattern pattern = fit.pattern;
-      const int automatic = automatic_resolution(expand_pattern(pattern));
+      const int at_entry = entry_resolution(pattern);
       Matrix6d S = fit.solution.S;
-      if (automatic != fit.stats.resolution && fit.stats.final.relative_error <= 2 * o.tolerance) {
-        f.resolution = automatic;
+      if (at_entry != fit.stats.resolution && fit.stats.final.relative_error <= 2 * o.tolerance) {
+        f.resolution = at_entry;
         f.max_iterations = std::max(2, o.fit_max_iterations / 4);
         FitResult polish = fit_pattern(pattern, target, f);
         out.gradient_evaluations += polish.stats.gradient_evaluations;
         pattern = polish.pattern;
         S = polish.solution.S;
-        if (automatic_resolution(expand_pattern(pattern)) != automatic) {
+        if (entry_resolution(pattern) != at_entry) {
           PatternGradientOptions g;
           g.youngs_modulus_mpa = f.youngs_modulus_mpa;
           g.poisson_ratio = f.poisson_ratio;
           g.cell_size_mm = f.cell_size_mm;
           g.derivatives = false;
+          g.resolution = o.resolution;
           S = pattern_gradient(pattern, g).S;
           ++out.gradient_evaluations;
         }
@@ -101,7 +106,7 @@ TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, 
         e.G = d.G;
         e.anisotropy = d.anisotropy;
         e.relative_error = err;
-        e.resolution = automatic_resolution(expand_pattern(pattern));
+        e.resolution = entry_resolution(pattern);
       }
     } catch (const InputError& e) {
       attempt["error"] = e.what();
@@ -165,7 +170,8 @@ Json LibraryOptions::to_json() const {
           {"fit_max_iterations", fit_max_iterations},
           {"fit_max_resolution", fit_max_resolution},
           {"tolerance", tolerance},
-          {"anisotropy_tolerance", anisotropy_tolerance}};
+          {"anisotropy_tolerance", anisotropy_tolerance},
+          {"resolution", resolution}};
 }
 
 Json LibraryEntry::to_json() const {
@@ -275,6 +281,7 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
 
   Library lib;
   lib.material = o.material;
+  lib.resolution = o.resolution;
   LibraryStats& st = lib.stats;
   std::map<int, std::vector<SweepPoint>> iso;  // topology → its nearly isotropic points
   for (const Json& j : *coarse_results) {
@@ -490,6 +497,7 @@ Library read_library(const std::string& path) {
     lib.material.poisson_ratio = m.at("nu").get<double>();
     lib.material.cell_size_mm = m.at("cell_size_mm").get<double>();
     lib.material.d_min_mm = m.at("d_min_mm").get<double>();
+    lib.resolution = j.at("options").value("resolution", 0);
     lib.log_e_step = j.at("grid_step").at("log10_E").get<double>();
     lib.nu_step = j.at("grid_step").at("nu").get<double>();
     for (const Json& c : j.at("coverage")) {

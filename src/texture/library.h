@@ -41,6 +41,9 @@ struct LibraryOptions {
   int seeds_per_target = 2;                        //!< step 5: fits tried per target at most
   int fit_max_iterations = 20;
   int fit_max_resolution = 40;  //!< the fits' mesher resolution is the automatic one up to this
+  //! Mesher resolution of the entries' figures (and of `texture lookup`'s fit); 0: each
+  //! pattern's automatic one, what `texture homogenize` and `texture fit` use by default.
+  int resolution = 0;
   double tolerance = 0.02;              //!< an entry's ‖S^H − S*‖_F / ‖S*‖_F at most
   double anisotropy_tolerance = 0.05;   //!< an entry's |A − 1| at most
   int shards = 16;   //!< shards per stage for local runs (a stage already on disk keeps its count)
@@ -98,6 +101,7 @@ struct Library {
   double log_e_step = 0, nu_step = 0;      //!< spacing of the target grid
   std::vector<TopologyCoverage> coverage;  //!< the covering set's, pick order
   SweepMaterial material;
+  int resolution = 0;  //!< LibraryOptions::resolution
 };
 
 struct LibraryBuildResult {
