@@ -74,9 +74,6 @@ int run_build(const BuildArgs& args, const GlobalOptions& global) {
   o.validate();
   std::optional<ShardSpec> shard;
   if (!args.shard.empty()) shard = parse_shard(args.shard, "--shard");
-  std::error_code ec;
-  std::filesystem::create_directories(args.out, ec);
-  if (!std::filesystem::is_directory(args.out)) throw InputError(args.out + ": cannot create the folder");
   report.parameters() = o.to_json();
   const texture::LibraryBuildResult r = texture::build_library(args.out, o, shard, progress.callback());
   report.add_stages(r.stages);

@@ -27,8 +27,8 @@ void SparseCholesky::factor(const SparseMatrix& a) {
   // LL' also in simplicial mode, so an indefinite matrix is reported instead of silently
   // factored as LDL' with negative pivots.
   impl_->llt.cholmod().final_ll = 1;
-  // Errors only on stderr: an indefinite matrix is a CHOLMOD warning, reported by the throw below.
-  impl_->llt.cholmod().print = 1;
+  // Nothing on stderr: an indefinite matrix is reported by the throw below.
+  impl_->llt.cholmod().print = 0;
   impl_->llt.compute(a);
   if (impl_->llt.info() != Eigen::Success)
     throw InternalError("sparse Cholesky failed: matrix is not positive definite");

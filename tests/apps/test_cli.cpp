@@ -19,59 +19,13 @@
 #include <utility>
 #include <vector>
 
+#include "apps/cli_helpers.h"
 #include "glb_reader.h"
 #include "testing.h"
 
 namespace fabkit {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct RunResult {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-RunResult run(const std::string& args) {
-  const std::string dir = testing::temp_dir();
-  const std::string cmd = std::string(FABKIT_BINARY) + " " + args + " >" + dir + "/out 2>" + dir + "/err </dev/null";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(dir + "/out");
-  r.err = slurp(dir + "/err");
-  return r;
-}
-
-void write_file(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
-
-int count_lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
-// A refused run of `fabkit ARGS -q -o OUT`: exit CODE, one line on stderr containing EXPECT,
-// nothing on stdout, and nothing written (not even a temporary folder beside OUT).
-void expect_refused(const std::string& args, int code, const std::string& expect) {
-  const std::string outdir = testing::temp_dir();
-  const RunResult r = run(args + " -q -o " + outdir + "/out");
-  EXPECT_EQ(r.code, code) << args << ": " << r.err;
-  EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_NE(r.err.find(expect), std::string::npos) << args << ": " << r.err;
-  EXPECT_TRUE(fs::is_empty(outdir)) << "partial output left behind for " << args;
-}
 
 // Two closed tetrahedra side by side: a clean mesh of 2 components.
 const char* kTwoTetrahedraOff =
@@ -348,9 +302,6 @@ std::string pattern_path(const std::string& name) {
   return std::string(FABKIT_TEST_DATA_DIR) + "/patterns/" + name;
 }
 
-nlohmann::json stats_of(const std::string& folder) {
-  return nlohmann::json::parse(slurp(folder + "/report.json"))["results"]["stats"];
-}
 
 // The simple cubic "cross" (bars from the cell centre to the face centres) as a .wire, [−0.5, 0.5]³.
 const char* kCrossWire =
