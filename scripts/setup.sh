@@ -2,7 +2,7 @@
 # Idempotent set-up for a fresh Debian 12 machine: installs only the Debian packages that are
 # missing (pybind11 builds the Python module `fabkit` into build/python, which the tests import
 # with Debian's numpy and pytest; prusa-slicer, python3-ezdxf and librsvg2-bin check outputs in
-# tests), then extracts the test models from libcgal-demo into data/ (git-ignored).
+# tests; slurm-wlm and munge run the job-array test of the texture library), then extracts the test models from libcgal-demo into data/ (git-ignored).
 # Usage: scripts/setup.sh            (packages + data)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest
   prusa-slicer python3-ezdxf librsvg2-bin
+  slurm-wlm munge
 )
 
 missing=()

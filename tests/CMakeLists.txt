@@ -55,6 +55,10 @@ if(NOT FABKIT_SANITIZE)
   target_link_libraries(test_cli_library PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_cli_library fabkit)
 endif()
+# The texture library built as Slurm job arrays (a single-node Slurm started by the script).
+add_test(NAME SlurmLibraryArray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_library_array.sh
+         $<TARGET_FILE:fabkit> ${PROJECT_SOURCE_DIR})
+set_tests_properties(SlurmLibraryArray PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1200 RUN_SERIAL ON)
 fabkit_add_test(test_slicer apps/test_slicer.cpp slow fabkit_core_base fabkit_core_io)
 target_link_libraries(test_slicer PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_slicer fabkit)
