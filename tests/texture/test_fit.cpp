@@ -60,5 +60,26 @@ TEST(Fit, RecoversAHomogenizedTargetFromAnotherStart) {
   EXPECT_LT(r.stats.final.relative_error, 0.005);
 }
 
+TEST(Fit, MeetsIsotropicTargetsInsideATopologysRange) {
+  // Thesis §5.3 step 5 / §5.5: from a nearly isotropic point (A = 0.93) of topology E1-T0, E4-T0
+  // (enumerated topology 73), isotropic targets nearby are met with A within [0.95, 1.05] and
+  // ‖S^H − S*‖_F / ‖S*‖_F ≤ 2 %, the library's criteria.
+  Pattern start = Pattern::from_topology({{5, 14}, {8, 14}}, ThicknessOn::kNodes, 0.5);
+  start.set_parameters({0.85, 0.65, 0.15, 0.55, 0.15, 0.3, 0.7, 1.0});
+  for (const auto& [E, nu] : std::vector<std::pair<double, double>>{{8.0, 0.27}, {11.0, 0.25}}) {
+    FitOptions o;
+    o.resolution = 12;
+    o.max_iterations = 15;
+    const FitTarget target = FitTarget::isotropic(E, nu);
+    const FitResult r = fit_pattern(start, target, o);
+    std::printf("E %.3g nu %.3g: %s\n", E, nu, r.summary().c_str());
+    EXPECT_TRUE(r.stats.reached);
+    EXPECT_LE(r.stats.final.relative_error, 0.02);
+    EXPECT_NEAR(r.stats.final.anisotropy, 1.0, 0.05);
+    EXPECT_NEAR(r.stats.final.E, E, 0.03 * E);
+    EXPECT_NEAR(r.stats.final.nu, nu, 0.02);
+  }
+}
+
 }  // namespace
 }  // namespace fabkit::texture
