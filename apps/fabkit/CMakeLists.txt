@@ -1,5 +1,2 @@
 add_executable(fabkit main.cpp cmd_info.cpp cmd_repair.cpp cmd_field.cpp cmd_texture.cpp cmd_texture_tile.cpp cmd_texture_homogenize.cpp cmd_texture_fit.cpp cmd_texture_library.cpp cmd_joinery.cpp cmd_flexmold.cpp cmd_demo.cpp)
 target_link_libraries(fabkit PRIVATE fabkit_core fabkit_texture fabkit_joinery fabkit_flexmold CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
-# `texture lookup` without a library argument reads the library shipped in the repository.
-set_source_files_properties(cmd_texture_library.cpp PROPERTIES COMPILE_DEFINITIONS
-  FABKIT_DEFAULT_TEXTURE_LIBRARY="${PROJECT_SOURCE_DIR}/data/texture-library/library.json")

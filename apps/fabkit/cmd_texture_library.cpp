@@ -15,10 +15,6 @@
 #include "texture/homogenize_pipeline.h"
 #include "texture/library.h"
 
-#ifndef FABKIT_DEFAULT_TEXTURE_LIBRARY
-#define FABKIT_DEFAULT_TEXTURE_LIBRARY ""
-#endif
-
 namespace fabkit::cli {
 
 namespace {
@@ -95,15 +91,11 @@ struct LookupArgs {
   int max_iterations = 20;
 };
 
-std::string default_library() {
-  if (const char* env = std::getenv("FABKIT_TEXTURE_LIBRARY")) return env;
-  return FABKIT_DEFAULT_TEXTURE_LIBRARY;
-}
 
 int run_lookup(const LookupArgs& args, const GlobalOptions& global) {
   Report report("texture lookup", global.argc, global.argv);
   Progress progress(global.quiet);
-  std::string path = args.library.empty() ? default_library() : args.library;
+  std::string path = args.library.empty() ? texture::default_library_path() : args.library;
   if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "library.json").string();
   const double E = parse_modulus_mpa(args.youngs, "--E");
   if (!(args.poisson > -1 && args.poisson < 0.5)) throw InputError("--nu must lie in (-1, 0.5)");
@@ -112,53 +104,22 @@ int run_lookup(const LookupArgs& args, const GlobalOptions& global) {
     auto stage = report.stage("read", &progress);
     lib = texture::read_library(path);
   }
-  const texture::LookupResult hit = texture::lookup(lib, E, args.poisson);
-  const texture::LibraryEntry& entry = lib.entries[hit.entry];
-  if (!hit.inside)
-    throw InfeasibleError(path + ": E " + std::to_string(E) + " MPa, nu " + std::to_string(args.poisson) +
-                          " is outside the library's coverage; the nearest covered point is E " +
-                          std::to_string(entry.E) + " MPa, nu " + std::to_string(entry.nu) + " (topology " +
-                          std::to_string(entry.topology) + ", " + std::to_string(hit.distance) + " grid steps away)");
+  texture::LookupOptions lo;
+  lo.fit = !args.no_fit;
+  lo.max_iterations = args.max_iterations;
+  const texture::LookupPatternResult r = texture::lookup_pattern(lib, path, E, args.poisson, lo, progress.callback());
   OutputDir dir(args.out);
   report.set_input(path);
-  report.parameters() = {{"E", E}, {"nu", args.poisson}, {"fit", !args.no_fit}};
-  Json results = {{"target", {{"E", E}, {"nu", args.poisson}}},
-                  {"entry", {{"index", hit.entry}, {"topology", entry.topology}, {"E", entry.E}, {"nu", entry.nu},
-                             {"G", entry.G}, {"anisotropy", entry.anisotropy}}},
-                  {"distance", hit.distance}};
-  texture::Pattern pattern = entry.pattern;
-  bool reached = true;
-  std::string closest;
-  if (!args.no_fit) {
-    texture::FitOptions f;
-    f.youngs_modulus_mpa = lib.material.youngs_modulus_mpa;
-    f.poisson_ratio = lib.material.poisson_ratio;
-    f.cell_size_mm = lib.material.cell_size_mm;
-    f.d_min_mm = lib.material.d_min_mm;
-    f.max_iterations = args.max_iterations;
-    f.resolution = lib.resolution;
-    const texture::FitResult fit =
-        texture::fit_pattern(entry.pattern, texture::FitTarget::isotropic(E, args.poisson), f, progress.callback());
-    report.add_stages(fit.stages);
-    pattern = fit.pattern;
-    reached = fit.stats.reached;
-    Json fitted = fit.stats.to_json();
-    fitted["C"] = texture::matrix_json(fit.solution.C);
-    results["fit"] = fitted;
-    closest = "E " + std::to_string(fit.stats.final.E) + " MPa, nu " + std::to_string(fit.stats.final.nu) + " (error " +
-              std::to_string(100 * fit.stats.final.relative_error) + " %)";
-  }
-  report.results()["stats"] = results;
-  texture::write_pattern(dir.file("pattern.json"), pattern);
+  report.parameters() = {{"E", E}, {"nu", args.poisson}, {"fit", lo.fit}, {"max_iterations", lo.max_iterations}};
+  report.add_stages(r.stages);
+  report.results()["stats"] = r.to_json(lib);
+  texture::write_pattern(dir.file("pattern.json"), r.pattern);
   report.write(dir.file("report.json"));
   dir.commit();
-  progress.message("entry " + std::to_string(hit.entry) + " (topology " + std::to_string(entry.topology) + ", E " +
-                   std::to_string(entry.E) + " MPa, nu " + std::to_string(entry.nu) + ")" +
-                   (args.no_fit ? "" : ", fitted to " + closest) + "; wrote " + args.out +
-                   "/{pattern.json, report.json}");
-  if (!reached)
-    throw InfeasibleError(path + ": the fit from the nearest entry did not reach the target; the closest point, " +
-                          closest + ", is in " + args.out);
+  progress.message(r.summary(lib) + "; wrote " + args.out + "/{pattern.json, report.json}");
+  if (!r.reached)
+    throw InfeasibleError(path + ": the fit from the nearest entry did not reach the target; its closest point is in " +
+                          args.out);
   return 0;
 }
 
@@ -197,6 +158,9 @@ void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global
   build->add_option("--grid", b->grid, "Targets of the lookup map: E steps, nu steps (e.g. --grid 12 8)")
       ->expected(2);
   build->add_option("--seeds", b->options.seeds_per_target, "Fits tried per target at most")->capture_default_str();
+  build->add_option("--frontier-rounds", b->options.frontier_rounds,
+                    "Rounds growing the map into grid cells next to its entries")
+      ->capture_default_str();
   build->add_option("--max-iterations", b->options.fit_max_iterations, "Levenberg-Marquardt iterations per fit")
       ->capture_default_str();
   build->add_option("--fit-resolution", b->options.fit_max_resolution, "Mesher resolution of the fits at most")

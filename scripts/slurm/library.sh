@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Builds a texture library on a Slurm cluster: every stage (coarse sweep, fine sweep, lookup map)
-# runs as an N-task job array of `fabkit texture library build --shard K/N`, one array after the
-# other, then one local run merges the shards into LIB/library.json.
+# Builds a texture library on a Slurm cluster: every stage (coarse sweep, fine sweep, lookup map,
+# frontier rounds) runs as an N-task job array of `fabkit texture library build --shard K/N`, one
+# array after the other, then one local run merges the shards into LIB/library.json.
 #
 # Usage: scripts/slurm/library.sh LIB N [build options, e.g. --variants 6 --grid 12 8]
 #   FABKIT       the fabkit binary, reachable from the compute nodes (default: fabkit on PATH)
@@ -20,8 +20,9 @@ shift 2
 fabkit=${FABKIT:-fabkit}
 case $shards in '' | *[!0-9]* | 0) echo "$0: N must be a positive number, not '$shards'" >&2; exit 2 ;; esac
 mkdir -p "$lib/slurm-logs"
-# The three stages, plus one round for tasks lost on the way.
-for round in 1 2 3 4; do
+# One array per stage (coarse, fine, map, frontier-1, ...: at most 3 + --frontier-rounds, 6 by
+# default), plus rounds for tasks lost on the way.
+for round in $(seq 1 10); do
   [ -f "$lib/library.json" ] && break
   # shellcheck disable=SC2086
   sbatch --wait --array=0-$((shards - 1)) --job-name=fabkit-library ${SBATCH_ARGS:-} \

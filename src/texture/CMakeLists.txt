@@ -31,3 +31,6 @@ add_library(fabkit_texture STATIC
 target_include_directories(fabkit_texture PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fabkit_texture PUBLIC fabkit_core_base fabkit_core_io fabkit_options
                                      PRIVATE nlohmann_json::nlohmann_json CHOLMOD::CHOLMOD Ceres::ceres)
+# `texture lookup` without a library reads the one shipped in the repository.
+set_source_files_properties(library.cpp PROPERTIES COMPILE_DEFINITIONS
+  FABKIT_DEFAULT_TEXTURE_LIBRARY="${PROJECT_SOURCE_DIR}/data/texture-library/library.json")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include "core/error.h"
 #include "core/io/text_output.h"
 #include "texture/cell_mesh.h"
+#include "texture/homogenize_pipeline.h"
 #include "texture/enumerate.h"
 #include "texture/fit.h"
 #include "texture/library_svg.h"
@@ -31,13 +33,20 @@ EnuPoint enu(double e, double nu) { return {std::log10(e), nu}; }
 
 Json pattern_object(const Pattern& p) { return Json::parse(pattern_to_json(p)); }
 
-// What one fit of the map found.
+// What the fits of one target of the map found.
 struct TargetFit {
+  double E = 0, nu = 0;
   bool ok = false;
   LibraryEntry entry;
   double seconds = 0;
   int gradient_evaluations = 0;
   Json attempts = Json::array();
+  Json to_json() const {
+    Json j = {{"target", {{"E", E}, {"nu", nu}}}, {"ok", ok}, {"seconds", seconds},
+              {"gradient_evaluations", gradient_evaluations}, {"attempts", attempts}};
+    if (ok) j["entry"] = entry.to_json();
+    return j;
+  }
 };
 
 // Step 5 for one target: fits from the nearest seeds until one gives an entry. The entry's
@@ -48,6 +57,8 @@ TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, 
                      const std::vector<EnumeratedTopology>& topologies) {
   const auto t0 = std::chrono::steady_clock::now();
   TargetFit out;
+  out.E = E;
+  out.nu = nu;
   const FitTarget target = FitTarget::isotropic(E, nu);
   auto entry_resolution = [&](const Pattern& p) {
     return o.resolution > 0 ? o.resolution : automatic_resolution(expand_pattern(p));
@@ -150,6 +161,7 @@ void LibraryOptions::validate() const {
   if (!(cover_fraction > 0 && cover_fraction <= 1)) throw InputError("--cover-fraction must lie in (0, 1]");
   if (grid_log_e < 2 || grid_nu < 2) throw InputError("--grid must be at least 2x2");
   if (seeds_per_target < 1) throw InputError("--seeds must be >= 1");
+  if (frontier_rounds < 0) throw InputError("--frontier-rounds must be >= 0");
   if (fit_max_iterations < 1) throw InputError("--max-iterations must be >= 1");
   if (fit_max_resolution < 8) throw InputError("--fit-resolution must be >= 8");
   if (shards < 1) throw InputError("--shards must be >= 1");
@@ -392,12 +404,17 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
   lib.log_e_step = (e1 - e0) / (o.grid_log_e - 1);
   lib.nu_step = (n1 - n0) / (o.grid_nu - 1);
   std::vector<EnuPoint> targets;
+  std::vector<std::array<int, 2>> target_cells;  // lattice indices (i, j) of the targets
+  auto lattice = [&](int i, int j) { return EnuPoint{e0 + i * lib.log_e_step, n0 + j * lib.nu_step}; };
   for (int j = 0; j < o.grid_nu; ++j)
     for (int i = 0; i < o.grid_log_e; ++i) {
-      const EnuPoint q{e0 + i * lib.log_e_step, n0 + j * lib.nu_step};
+      const EnuPoint q = lattice(i, j);
       const int ci = std::clamp(static_cast<int>((q[0] - grid.log_e_min) / (grid.log_e_max - grid.log_e_min) * grid.nx), 0, grid.nx - 1);
       const int cj = std::clamp(static_cast<int>((q[1] - grid.nu_min) / (grid.nu_max - grid.nu_min) * grid.ny), 0, grid.ny - 1);
-      if (covered[cj * grid.nx + ci]) targets.push_back(q);
+      if (covered[cj * grid.nx + ci]) {
+        targets.push_back(q);
+        target_cells.push_back({i, j});
+      }
     }
   st.targets = static_cast<int>(targets.size());
   std::vector<SweepPoint> seeds_all;
@@ -423,11 +440,7 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
     size_t keep = 1;
     while (keep < seeds.size() && static_cast<int>(keep) < o.seeds_per_target && dist(seeds[keep]) <= 4.0) ++keep;
     seeds.resize(std::min(keep, seeds.size()));
-    const TargetFit f = fit_target(std::pow(10.0, q[0]), q[1], seeds, o, en.topologies);
-    Json j = {{"target", {{"E", std::pow(10.0, q[0])}, {"nu", q[1]}}}, {"ok", f.ok}, {"seconds", f.seconds},
-              {"gradient_evaluations", f.gradient_evaluations}, {"attempts", f.attempts}};
-    if (f.ok) j["entry"] = f.entry.to_json();
-    return j;
+    return fit_target(std::pow(10.0, q[0]), q[1], seeds, o, en.topologies).to_json();
   };
   const auto map_results = run_stage(map);
   if (!map_results) {
@@ -436,10 +449,76 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
     return result;
   }
   std::vector<double> fit_seconds;
-  for (const Json& j : *map_results) {
-    st.cpu_seconds_map += j.at("seconds").get<double>();
-    fit_seconds.push_back(j.at("seconds").get<double>());
-    if (j.at("ok").get<bool>()) lib.entries.push_back(LibraryEntry::from_json(j.at("entry"), "library entry"));
+  std::map<std::array<int, 2>, int> tried;  // lattice cell → entry index, or −1 when no fit landed
+  auto collect = [&](const std::vector<Json>& results, const std::vector<std::array<int, 2>>& cells) {
+    for (size_t k = 0; k < results.size(); ++k) {
+      const Json& j = results[k];
+      st.cpu_seconds_map += j.at("seconds").get<double>();
+      fit_seconds.push_back(j.at("seconds").get<double>());
+      tried[cells[k]] = -1;
+      if (j.at("ok").get<bool>()) {
+        tried[cells[k]] = static_cast<int>(lib.entries.size());
+        lib.entries.push_back(LibraryEntry::from_json(j.at("entry"), "library entry"));
+      }
+    }
+  };
+  collect(*map_results, target_cells);
+
+  // Step 5, continued: the map grows beyond the sweeps' hulls, as far as the fits reach. Each
+  // round targets the untried lattice cells next to an entry (E below the base material's, ν in
+  // (−0.95, 0.495)), seeded from those neighbouring entries ("the nearest sweep point or grid
+  // neighbour").
+  std::string previous = map.fingerprint;
+  for (int round = 1; round <= o.frontier_rounds; ++round) {
+    std::vector<std::array<int, 2>> cells;
+    std::vector<std::vector<SweepPoint>> seeds;
+    const std::array<std::array<int, 2>, 4> steps{{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
+    for (const auto& [cell, entry] : tried) {
+      if (entry < 0) continue;
+      for (const auto& d : steps) {
+        const std::array<int, 2> c{cell[0] + d[0], cell[1] + d[1]};
+        const EnuPoint q = lattice(c[0], c[1]);
+        if (tried.count(c) || std::find(cells.begin(), cells.end(), c) != cells.end()) continue;
+        if (q[0] > std::log10(o.material.youngs_modulus_mpa) || q[0] < grid.log_e_min || q[1] <= -0.95 || q[1] >= 0.495)
+          continue;
+        cells.push_back(c);
+        std::vector<SweepPoint> s;
+        for (const auto& d2 : steps) {  // the target's neighbouring entries, in a fixed order
+          const auto it = tried.find({c[0] + d2[0], c[1] + d2[1]});
+          if (it == tried.end() || it->second < 0) continue;
+          const LibraryEntry& e = lib.entries[it->second];
+          SweepPoint p;
+          p.topology = e.topology;
+          p.parameters = e.pattern.parameters();
+          p.E = e.E;
+          p.nu = e.nu;
+          p.anisotropy = e.anisotropy;
+          s.push_back(p);
+        }
+        if (static_cast<int>(s.size()) > o.seeds_per_target) s.resize(o.seeds_per_target);
+        seeds.push_back(s);
+      }
+    }
+    if (cells.empty()) break;
+    ShardedStage frontier;
+    frontier.name = "frontier-" + std::to_string(round);
+    frontier.tasks = static_cast<int>(cells.size());
+    Json cj = Json::array();
+    for (const auto& c : cells) cj.push_back({c[0], c[1]});
+    frontier.fingerprint = text_fingerprint(previous + Json({{"round", round}, {"cells", cj}}).dump());
+    frontier.run = [&](int i) {
+      const EnuPoint q = lattice(cells[i][0], cells[i][1]);
+      return fit_target(std::pow(10.0, q[0]), q[1], seeds[i], o, en.topologies).to_json();
+    };
+    const auto results = run_stage(frontier);
+    if (!results) {
+      result.pending = frontier.name;
+      result.stages = log.times();
+      return result;
+    }
+    st.targets += frontier.tasks;
+    collect(*results, cells);
+    previous = frontier.fingerprint;
   }
   st.median_fit_seconds = median(fit_seconds);
   st.entries = static_cast<int>(lib.entries.size());
@@ -462,6 +541,7 @@ void write_library(const Library& lib, const LibraryOptions& options, const std:
   j["version"] = 1;
   j["material"] = lib.material.to_json();
   j["options"] = options.to_json();
+  j["options"]["frontier_rounds"] = options.frontier_rounds;  // not in to_json(): no stage's input
   j["grid_step"] = {{"log10_E", lib.log_e_step}, {"nu", lib.nu_step}};
   j["stats"] = lib.stats.to_json();
   Json cov = Json::array();
@@ -479,6 +559,11 @@ void write_library(const Library& lib, const LibraryOptions& options, const std:
   fs::create_directories(dir, ec);
   write_text_file((fs::path(dir) / "library.json").string(), j.dump(1) + "\n");
   write_text_file((fs::path(dir) / "coverage.svg").string(), coverage_svg(lib));
+}
+
+std::string default_library_path() {
+  if (const char* env = std::getenv("FABKIT_TEXTURE_LIBRARY")) return env;
+  return FABKIT_DEFAULT_TEXTURE_LIBRARY;
 }
 
 Library read_library(const std::string& path) {
@@ -545,6 +630,59 @@ LookupResult lookup(const Library& lib, double E, double nu) {
   r.distance = best;
   r.inside = best <= 1.0;
   return r;
+}
+
+LookupPatternResult lookup_pattern(const Library& lib, const std::string& name, double E, double nu,
+                                   const LookupOptions& options, const ProgressCallback& progress) {
+  LookupPatternResult r;
+  r.hit = lookup(lib, E, nu);
+  r.target_E = E;
+  r.target_nu = nu;
+  const LibraryEntry& entry = lib.entries[r.hit.entry];
+  if (!r.hit.inside)
+    throw InfeasibleError(name + ": E " + std::to_string(E) + " MPa, nu " + std::to_string(nu) +
+                          " is outside the library's coverage; the nearest covered point is E " +
+                          std::to_string(entry.E) + " MPa, nu " + std::to_string(entry.nu) + " (topology " +
+                          std::to_string(entry.topology) + ", " + std::to_string(r.hit.distance) + " grid steps away)");
+  r.pattern = entry.pattern;
+  if (options.fit) {
+    FitOptions f;
+    f.youngs_modulus_mpa = lib.material.youngs_modulus_mpa;
+    f.poisson_ratio = lib.material.poisson_ratio;
+    f.cell_size_mm = lib.material.cell_size_mm;
+    f.d_min_mm = lib.material.d_min_mm;
+    f.max_iterations = options.max_iterations;
+    f.resolution = lib.resolution;
+    r.fit = fit_pattern(entry.pattern, FitTarget::isotropic(E, nu), f, progress);
+    r.pattern = r.fit->pattern;
+    r.reached = r.fit->stats.reached;
+    r.stages = r.fit->stages;
+  }
+  return r;
+}
+
+Json LookupPatternResult::to_json(const Library& lib) const {
+  const LibraryEntry& e = lib.entries[hit.entry];
+  Json j = {{"target", {{"E", target_E}, {"nu", target_nu}}},
+            {"entry", {{"index", hit.entry}, {"topology", e.topology}, {"E", e.E}, {"nu", e.nu}, {"G", e.G},
+                       {"anisotropy", e.anisotropy}}},
+            {"distance", hit.distance}};
+  if (fit) {
+    Json f = fit->stats.to_json();
+    f["C"] = matrix_json(fit->solution.C);
+    j["fit"] = f;
+  }
+  return j;
+}
+
+std::string LookupPatternResult::summary(const Library& lib) const {
+  const LibraryEntry& e = lib.entries[hit.entry];
+  std::string s = "entry " + std::to_string(hit.entry) + " (topology " + std::to_string(e.topology) + ", E " +
+                  std::to_string(e.E) + " MPa, nu " + std::to_string(e.nu) + ")";
+  if (fit)
+    s += ", fitted to E " + std::to_string(fit->stats.final.E) + " MPa, nu " + std::to_string(fit->stats.final.nu) +
+         " (error " + std::to_string(100 * fit->stats.final.relative_error) + " %)";
+  return s;
 }
 
 }  // namespace fabkit::texture

@@ -9,9 +9,10 @@
 //                      topologies covering cover_fraction of the family's region;
 //   5. lookup map      the covering topologies fitted (fit.h, eqs. 5.8–5.10) to a grid of isotropic
 //                      targets evenly spaced in (log E, ν) inside the covered region, each seeded
-//                      from the nearest nearly isotropic sweep points.
-// Steps 1, 4 (the finer sweep) and 5 are sharded stages (core/shards.h): their results live in
-// WORK/shards/{coarse,fine,map}/ and are reused by every later run with the same inputs.
+//                      from the nearest nearly isotropic sweep points; then frontier rounds fit
+//                      the untried grid cells next to entries, seeded from those entries.
+// Steps 1, 4 (the finer sweep) and 5 (map, frontier-1, ...) are sharded stages (core/shards.h): their results live in
+// WORK/shards/{coarse,fine,map,frontier-R}/ and are reused by every later run with the same inputs.
 #pragma once
 
 #include <optional>
@@ -23,6 +24,7 @@
 #include "core/report.h"
 #include "core/shards.h"
 #include "texture/coverage.h"
+#include "texture/fit.h"
 #include "texture/library_sweep.h"
 #include "texture/pattern.h"
 
@@ -39,6 +41,9 @@ struct LibraryOptions {
   double cover_fraction = 0.99;                    //!< step 4: of the family's region
   int grid_log_e = 12, grid_nu = 8;                //!< step 5: targets per axis over the region's box
   int seeds_per_target = 2;                        //!< step 5: fits tried per target at most
+  //! Step 5: rounds that grow the map into the untried grid cells next to its entries, seeded
+  //! from those entries (the fits often reach beyond the sweeps' hulls).
+  int frontier_rounds = 3;
   int fit_max_iterations = 20;
   int fit_max_resolution = 40;  //!< the fits' mesher resolution is the automatic one up to this
   //! Mesher resolution of the entries' figures (and of `texture lookup`'s fit); 0: each
@@ -121,6 +126,10 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
 //! library.json (options, stats, entries, coverage) and coverage.svg (Fig. 5.3) into `dir`.
 void write_library(const Library& library, const LibraryOptions& options, const std::string& dir);
 
+//! The shipped library: $FABKIT_TEXTURE_LIBRARY if set, else data/texture-library/library.json
+//! of the source tree this was built from.
+std::string default_library_path();
+
 //! Reads library.json; InputError "PATH: what" when it is not one.
 Library read_library(const std::string& path);
 
@@ -132,5 +141,30 @@ struct LookupResult {
 
 //! The nearest entry to the isotropic target (E, ν) in (log E, ν), in grid steps.
 LookupResult lookup(const Library& library, double youngs_modulus_mpa, double poisson_ratio);
+
+struct LookupOptions {
+  bool fit = true;          //!< fit the nearest entry to the exact target (else return it as is)
+  int max_iterations = 20;  //!< of that fit
+};
+
+struct LookupPatternResult {
+  LookupResult hit;
+  double target_E = 0, target_nu = 0;
+  Pattern pattern;               //!< the fitted pattern (or the entry's)
+  std::optional<FitResult> fit;  //!< when options.fit
+  bool reached = true;           //!< the fit met the library's tolerance (true without a fit)
+  std::vector<StageTime> stages;
+  //! report.json stats: target {E, nu}, entry {index, topology, E, nu, G, anisotropy}, distance,
+  //! and fit (FitStats plus C) when fitted.
+  Json to_json(const Library& library) const;
+  std::string summary(const Library& library) const;
+};
+
+//! `texture lookup`: the nearest entry, fitted to the target at the library's resolution with
+//! its material. InfeasibleError "NAME: ... outside the library's coverage; the nearest covered
+//! point is ..." when the nearest entry is more than one grid step away.
+LookupPatternResult lookup_pattern(const Library& library, const std::string& name, double youngs_modulus_mpa,
+                                   double poisson_ratio, const LookupOptions& options = {},
+                                   const ProgressCallback& progress = {});
 
 }  // namespace fabkit::texture

@@ -1,5 +1,5 @@
 // `fabkit texture library build` and `fabkit texture lookup` on a small library (7 topologies of
-// one interface family, coarse meshes): a build run as shards in any order equals the
+// one interface family, coarse meshes, one frontier round): a build run as shards in any order equals the
 // single-process build entry for entry, a rerun reuses every shard, lookups inside the coverage
 // return printable patterns whose C^H is within 2 % of the target (checked by `texture
 // homogenize`, the thesis's criterion of §5.3), and bad input is refused.
@@ -16,7 +16,7 @@ namespace {
 
 const std::string kSmall =
     " --topologies 4,36,39,50,53,61,73 --variants 6 --fine-variants 12 --sweep-resolution 10 --fine-resolution 10"
-    " --grid 6 6 --max-iterations 10 --fit-resolution 12 --resolution 12 --seeds 2";
+    " --grid 6 6 --max-iterations 10 --fit-resolution 12 --resolution 12 --seeds 2 --frontier-rounds 1";
 
 nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(slurp(path)); }
 
@@ -76,8 +76,9 @@ TEST(CliLibrary, BuildWritesTheLibraryItsFigureAndItsReport) {
 TEST(CliLibrary, ShardsInAnyOrderGiveTheSameLibraryAndARerunReusesThem) {
   const std::string& one = small_library();
   const std::string d = testing::temp_dir() + "/sharded";
-  // Three stages, two shards each; the shards of a stage run in reverse order.
-  for (int stage = 0; stage < 3; ++stage)
+  // Two shards per stage (coarse, fine, map, frontier-1), each run in reverse order, until the
+  // library is there.
+  for (int round = 0; round < 6 && !fs::exists(d + "/library.json"); ++round)
     for (int k = 1; k >= 0; --k) {
       const RunResult r = run("texture library build -q -o " + d + kSmall + " --shard " + std::to_string(k) + "/2");
       ASSERT_EQ(r.code, 0) << r.err;

@@ -84,7 +84,7 @@ done
 sinfo -h -o %T | grep -q idle || { cat "$t/slurmctld.log" "$t/slurmd.log" >&2; echo "slurm did not come up" >&2; exit 1; }
 
 small="--topologies 4,36,39,50,53,61,73 --variants 6 --fine-variants 12 --sweep-resolution 10 --fine-resolution 10
-       --grid 6 6 --max-iterations 10 --fit-resolution 12 --resolution 12 --seeds 2"
+       --grid 6 6 --max-iterations 10 --fit-resolution 12 --resolution 12 --seeds 2 --frontier-rounds 1"
 lib=$t/lib
 mkdir -p "$lib"
 # shellcheck disable=SC2086
