@@ -169,6 +169,34 @@ def test_texture_is_what_the_cli_computes(tmp_path):
         assert len(json.load(f)["topologies"]) == 1205
 
 
+def test_fit_and_lookup_are_what_the_cli_computes(tmp_path):
+    report, out = cli_report(tmp_path, "texture", "fit", CROSS, "--E", "2MPa", "--nu", "0.2", "--resolution", "12",
+                             "--max-iterations", "3")
+    fit = fabkit.texture.fit(CROSS, E=2.0, nu=0.2, resolution=12, max_iterations=3)
+    cli_stats = report["results"]["stats"]
+    assert strip(fit.stats) == strip({k: cli_stats[k] for k in fit.stats})
+    np.testing.assert_array_equal(fit.C, np.array(cli_stats["C"]))
+    with open(os.path.join(out, "pattern.json")) as f:
+        assert fit.pattern == json.load(f)
+    with pytest.raises(TypeError):
+        fabkit.texture.fit(CROSS, E=2.0, nu=0.2, resolutoin=12)
+    with pytest.raises(fabkit.InputError):
+        fabkit.texture.fit(CROSS, E=2.0)
+    # The shipped library: the nearest entry, as `texture lookup --no-fit` returns it.
+    library = fabkit.texture.read_library()
+    entry = library.entries[len(library.entries) // 2]
+    (tmp_path / "l").mkdir()
+    report, out = cli_report(tmp_path / "l", "texture", "lookup", "--E", f"{entry['E']!r}MPa", "--nu",
+                             repr(entry["nu"]), "--no-fit")
+    look = fabkit.texture.lookup(entry["E"], entry["nu"], fit=False)
+    assert strip(look.stats) == strip(report["results"]["stats"])
+    assert look.pattern == entry["pattern"]
+    with open(os.path.join(out, "pattern.json")) as f:
+        assert look.pattern == json.load(f)
+    with pytest.raises(fabkit.InfeasibleError):
+        fabkit.texture.lookup(190.0, 0.3)
+
+
 def test_errors_raise_with_the_cli_message(tmp_path):
     garbage = tmp_path / "garbage.off"
     garbage.write_text("not a mesh\n")
