@@ -54,6 +54,10 @@ if(NOT FABKIT_SANITIZE)
   fabkit_add_test(test_cli_library apps/test_cli_library.cpp fast fabkit_core_base)
   target_link_libraries(test_cli_library PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_cli_library fabkit)
+  fabkit_add_test(test_cli_library_slow apps/test_cli_library.cpp slow fabkit_core_base)
+  target_link_libraries(test_cli_library_slow PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_cli_library_slow PRIVATE FABKIT_SLOW_TESTS)
+  add_dependencies(test_cli_library_slow fabkit)
 endif()
 # The texture library built as Slurm job arrays (a single-node Slurm started by the script).
 add_test(NAME SlurmLibraryArray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_library_array.sh

@@ -33,6 +33,16 @@ EnuPoint enu(double e, double nu) { return {std::log10(e), nu}; }
 
 Json pattern_object(const Pattern& p) { return Json::parse(pattern_to_json(p)); }
 
+// The fit's options for the library's base material, cell size and d_min.
+FitOptions fit_options(const SweepMaterial& m) {
+  FitOptions f;
+  f.youngs_modulus_mpa = m.youngs_modulus_mpa;
+  f.poisson_ratio = m.poisson_ratio;
+  f.cell_size_mm = m.cell_size_mm;
+  f.d_min_mm = m.d_min_mm;
+  return f;
+}
+
 // What the fits of one target of the map found.
 struct TargetFit {
   double E = 0, nu = 0;
@@ -69,11 +79,7 @@ TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, 
       const EnumeratedTopology& topo = topologies.at(seed.topology - 1);
       Pattern start = topology_pattern(topo, o.material);
       start.set_parameters(seed.parameters);
-      FitOptions f;
-      f.youngs_modulus_mpa = o.material.youngs_modulus_mpa;
-      f.poisson_ratio = o.material.poisson_ratio;
-      f.cell_size_mm = o.material.cell_size_mm;
-      f.d_min_mm = o.material.d_min_mm;
+      FitOptions f = fit_options(o.material);
       f.max_iterations = o.fit_max_iterations;
       f.tolerance = o.tolerance;
       f.resolution = std::min(entry_resolution(start), o.fit_max_resolution);
@@ -646,11 +652,7 @@ LookupPatternResult lookup_pattern(const Library& lib, const std::string& name, 
                           std::to_string(entry.topology) + ", " + std::to_string(r.hit.distance) + " grid steps away)");
   r.pattern = entry.pattern;
   if (options.fit) {
-    FitOptions f;
-    f.youngs_modulus_mpa = lib.material.youngs_modulus_mpa;
-    f.poisson_ratio = lib.material.poisson_ratio;
-    f.cell_size_mm = lib.material.cell_size_mm;
-    f.d_min_mm = lib.material.d_min_mm;
+    FitOptions f = fit_options(lib.material);
     f.max_iterations = options.max_iterations;
     f.resolution = lib.resolution;
     r.fit = fit_pattern(entry.pattern, FitTarget::isotropic(E, nu), f, progress);

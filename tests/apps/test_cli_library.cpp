@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -52,6 +53,7 @@ double relative_compliance_error(const nlohmann::json& c, double E, double nu) {
   return norm(S - T) / norm(T);
 }
 
+#ifndef FABKIT_SLOW_TESTS
 TEST(CliLibrary, BuildWritesTheLibraryItsFigureAndItsReport) {
   const std::string& d = small_library();
   const auto lib = read_json(d + "/library.json");
@@ -139,6 +141,42 @@ TEST(CliLibrary, LookupOutsideTheCoverageAndBadInputAreRefused) {
   expect_refused("texture library build --topologies 0,9999", 2, "--topologies");
   expect_refused("texture library build --grid 1 5", 2, "--grid");
 }
+
+#else
+
+TEST(CliLibrarySlow, ShippedLibraryLookupsTileAndHomogenizeWithinTwoPercent) {
+  // Three targets inside the shipped library's coverage (half a grid step from its softest,
+  // middle and stiffest entries, towards the middle of the range), at the default automatic
+  // resolution: each lookup tiles (with the printability checks) and homogenizes within 2 %.
+  const std::string lib = std::string(testing::source_dir()) + "/data/texture-library/library.json";
+  const auto l = read_json(lib);
+  auto entries = l["entries"];
+  ASSERT_GE(entries.size(), 3u);
+  std::vector<nlohmann::json> sorted(entries.begin(), entries.end());
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a["E"] < b["E"]; });
+  const double step_e = l["grid_step"]["log10_E"].get<double>(), step_nu = l["grid_step"]["nu"].get<double>();
+  const std::string out = testing::temp_dir();
+  int k = 0;
+  for (const auto* e : {&sorted.front(), &sorted[sorted.size() / 2], &sorted.back()}) {
+    const double dir = e == &sorted.back() ? -1 : 1;
+    const double E = (*e)["E"].get<double>() * std::pow(10.0, 0.5 * dir * step_e);
+    const double nu = (*e)["nu"].get<double>() + (((*e)["nu"].get<double>() > 0.2) ? -0.5 : 0.5) * step_nu;
+    char args[160];
+    std::snprintf(args, sizeof args, " --E %.6gMPa --nu %.6g", E, nu);
+    const std::string d = out + "/" + std::to_string(k++);
+    const RunResult r = run("texture lookup -q " + lib + args + " -o " + d + "/l");
+    ASSERT_EQ(r.code, 0) << args << ": " << r.err;
+    ASSERT_EQ(run("texture tile -q " + d + "/l/pattern.json --cells 2x2x1 -o " + d + "/t").code, 0) << args;
+    const RunResult h = run("texture homogenize -q " + d + "/l/pattern.json -o " + d + "/h");
+    ASSERT_EQ(h.code, 0) << h.err;
+    const double err = relative_compliance_error(stats_of(d + "/h")["C"], E, nu);
+    std::printf("target%s: entry E %.4g nu %.3g, fitted error %.3f %%\n", args, (*e)["E"].get<double>(),
+                (*e)["nu"].get<double>(), 100 * err);
+    EXPECT_LE(err, 0.02) << args;
+  }
+}
+
+#endif
 
 }  // namespace
 }  // namespace fabkit
