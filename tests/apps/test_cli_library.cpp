@@ -21,17 +21,6 @@ const std::string kSmall =
 
 nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(slurp(path)); }
 
-// The small library, built once per test program (single process, one thread).
-const std::string& small_library() {
-  static const std::string dir = [] {
-    const std::string d = testing::temp_dir() + "/lib";
-    const RunResult r = run("texture library build -q -o " + d + kSmall + " --threads 1");
-    EXPECT_EQ(r.code, 0) << r.err;
-    return d;
-  }();
-  return dir;
-}
-
 // ‖S − S*‖_F / ‖S*‖_F for a Voigt stiffness C against the isotropic (E, ν), in the tensor norm
 // (shear rows and columns of the engineering-shear Voigt compliance weigh ½).
 double relative_compliance_error(const nlohmann::json& c, double E, double nu) {
@@ -54,6 +43,18 @@ double relative_compliance_error(const nlohmann::json& c, double E, double nu) {
 }
 
 #ifndef FABKIT_SLOW_TESTS
+
+// The small library, built once per test program (single process, one thread).
+const std::string& small_library() {
+  static const std::string dir = [] {
+    const std::string d = testing::temp_dir() + "/lib";
+    const RunResult r = run("texture library build -q -o " + d + kSmall + " --threads 1");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return d;
+  }();
+  return dir;
+}
+
 TEST(CliLibrary, BuildWritesTheLibraryItsFigureAndItsReport) {
   const std::string& d = small_library();
   const auto lib = read_json(d + "/library.json");
