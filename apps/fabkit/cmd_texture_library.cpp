@@ -89,6 +89,7 @@ struct LookupArgs {
   double poisson = 0;
   bool no_fit = false;
   int max_iterations = 20;
+  int coarse_resolution = 32;
 };
 
 
@@ -107,6 +108,7 @@ int run_lookup(const LookupArgs& args, const GlobalOptions& global) {
   texture::LookupOptions lo;
   lo.fit = !args.no_fit;
   lo.max_iterations = args.max_iterations;
+  lo.coarse_resolution = args.coarse_resolution;
   const texture::LookupPatternResult r = texture::lookup_pattern(lib, path, E, args.poisson, lo, progress.callback());
   OutputDir dir(args.out);
   report.set_input(path);
@@ -180,6 +182,9 @@ void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global
   look->add_option("--nu", l->poisson, "Target Poisson's ratio")->required();
   look->add_flag("--no-fit", l->no_fit, "Return the nearest entry as it is");
   look->add_option("--max-iterations", l->max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
+  look->add_option("--fit-resolution", l->coarse_resolution,
+                   "Mesher resolution of the fit at most (checked at the library's resolution)")
+      ->capture_default_str();
   look->callback([l, &global, &action] { action = [l, &global] { return run_lookup(*l, global); }; });
 }
 

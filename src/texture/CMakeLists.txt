@@ -15,6 +15,7 @@ add_library(fabkit_texture STATIC
   admissible.cpp
   fit.cpp
   fit_svg.cpp
+  fit_two_level.cpp
   library_sweep.cpp
   coverage.cpp
   library.cpp

@@ -16,6 +16,7 @@
 #include "texture/homogenize_pipeline.h"
 #include "texture/enumerate.h"
 #include "texture/fit.h"
+#include "texture/fit_two_level.h"
 #include "texture/library_svg.h"
 #include "texture/pattern_gradient.h"
 
@@ -59,10 +60,9 @@ struct TargetFit {
   }
 };
 
-// Step 5 for one target: fits from the nearest seeds until one gives an entry. The entry's
-// figures are those at the entry resolution (by default the pattern's automatic one, what
-// `texture homogenize` uses); when the fit ran coarser (fit_max_resolution), a short fit at the
-// entry resolution polishes what the coarse one found.
+// Step 5 for one target: fits from the nearest seeds until one gives an entry. The fits run on
+// meshes of at most fit_max_resolution and are checked (and corrected) at the entry resolution,
+// by default the pattern's automatic one, what `texture homogenize` uses (fit_two_level.h).
 TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, const LibraryOptions& o,
                      const std::vector<EnumeratedTopology>& topologies) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -70,60 +70,38 @@ TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, 
   out.E = E;
   out.nu = nu;
   const FitTarget target = FitTarget::isotropic(E, nu);
-  auto entry_resolution = [&](const Pattern& p) {
-    return o.resolution > 0 ? o.resolution : automatic_resolution(expand_pattern(p));
-  };
   for (const SweepPoint& seed : seeds) {
     Json attempt = {{"seed_topology", seed.topology}, {"seed_E", seed.E}, {"seed_nu", seed.nu}};
     try {
       const EnumeratedTopology& topo = topologies.at(seed.topology - 1);
       Pattern start = topology_pattern(topo, o.material);
       start.set_parameters(seed.parameters);
-      FitOptions f = fit_options(o.material);
-      f.max_iterations = o.fit_max_iterations;
-      f.tolerance = o.tolerance;
-      f.resolution = std::min(entry_resolution(start), o.fit_max_resolution);
-      FitResult fit = fit_pattern(start, target, f);
-      out.gradient_evaluations += fit.stats.gradient_evaluations;
-      Pattern pattern = fit.pattern;
-      const int at_entry = entry_resolution(pattern);
-      Matrix6d S = fit.solution.S;
-      if (at_entry != fit.stats.resolution && fit.stats.final.relative_error <= 2 * o.tolerance) {
-        f.resolution = at_entry;
-        f.max_iterations = std::max(2, o.fit_max_iterations / 4);
-        FitResult polish = fit_pattern(pattern, target, f);
-        out.gradient_evaluations += polish.stats.gradient_evaluations;
-        pattern = polish.pattern;
-        S = polish.solution.S;
-        if (entry_resolution(pattern) != at_entry) {
-          PatternGradientOptions g;
-          g.youngs_modulus_mpa = f.youngs_modulus_mpa;
-          g.poisson_ratio = f.poisson_ratio;
-          g.cell_size_mm = f.cell_size_mm;
-          g.derivatives = false;
-          g.resolution = o.resolution;
-          S = pattern_gradient(pattern, g).S;
-          ++out.gradient_evaluations;
-        }
-      }
-      const FitIterate d = describe_compliance(S);
-      const double err = compliance_frobenius(0.5 * (S + S.transpose()) - target.S) / compliance_frobenius(target.S);
-      attempt["relative_error"] = err;
-      attempt["anisotropy"] = d.anisotropy;
-      attempt["iterations"] = fit.stats.iterations;
-      if (err <= o.tolerance && std::abs(d.anisotropy - 1) <= o.anisotropy_tolerance) {
+      TwoLevelFitOptions f;
+      f.fit = fit_options(o.material);
+      f.fit.max_iterations = o.fit_max_iterations;
+      f.fit.tolerance = o.tolerance;
+      f.coarse_resolution = o.fit_max_resolution;
+      f.fine_resolution = o.resolution;
+      f.anisotropy_tolerance = o.anisotropy_tolerance;
+      const TwoLevelFitResult fit = fit_two_level(start, target, f);
+      out.gradient_evaluations += fit.gradient_evaluations + fit.fine_evaluations;
+      attempt["relative_error"] = fit.fine.relative_error;
+      attempt["anisotropy"] = fit.fine.anisotropy;
+      attempt["corrections"] = fit.corrections;
+      attempt["seconds"] = fit.seconds;
+      if (fit.reached) {
         out.ok = true;
         LibraryEntry& e = out.entry;
         e.topology = seed.topology;
-        e.pattern = pattern;
+        e.pattern = fit.pattern;
         e.target_E = E;
         e.target_nu = nu;
-        e.E = d.E;
-        e.nu = d.nu;
-        e.G = d.G;
-        e.anisotropy = d.anisotropy;
-        e.relative_error = err;
-        e.resolution = entry_resolution(pattern);
+        e.E = fit.fine.E;
+        e.nu = fit.fine.nu;
+        e.G = fit.fine.G;
+        e.anisotropy = fit.fine.anisotropy;
+        e.relative_error = fit.fine.relative_error;
+        e.resolution = fit.fine_resolution;
       }
     } catch (const InputError& e) {
       attempt["error"] = e.what();
@@ -652,13 +630,19 @@ LookupPatternResult lookup_pattern(const Library& lib, const std::string& name, 
                           std::to_string(entry.topology) + ", " + std::to_string(r.hit.distance) + " grid steps away)");
   r.pattern = entry.pattern;
   if (options.fit) {
-    FitOptions f = fit_options(lib.material);
-    f.max_iterations = options.max_iterations;
-    f.resolution = lib.resolution;
-    r.fit = fit_pattern(entry.pattern, FitTarget::isotropic(E, nu), f, progress);
+    TwoLevelFitOptions f;
+    f.fit = fit_options(lib.material);
+    f.fit.max_iterations = options.max_iterations;
+    f.coarse_resolution = options.coarse_resolution;
+    f.fine_resolution = lib.resolution;
+    StageLog log(progress);
+    {
+      auto stage = log.stage("fit");
+      r.fit = fit_two_level(entry.pattern, FitTarget::isotropic(E, nu), f, progress);
+    }
     r.pattern = r.fit->pattern;
-    r.reached = r.fit->stats.reached;
-    r.stages = r.fit->stages;
+    r.reached = r.fit->reached;
+    r.stages = log.times();
   }
   return r;
 }
@@ -670,8 +654,20 @@ Json LookupPatternResult::to_json(const Library& lib) const {
                        {"anisotropy", e.anisotropy}}},
             {"distance", hit.distance}};
   if (fit) {
-    Json f = fit->stats.to_json();
-    f["C"] = matrix_json(fit->solution.C);
+    Json f = fit->coarse.stats.to_json();  // the last coarse fit
+    const FitIterate& it = fit->fine;
+    f["E"] = it.E;
+    f["nu"] = it.nu;
+    f["G"] = it.G;
+    f["anisotropy"] = it.anisotropy;
+    f["relative_error"] = it.relative_error;
+    f["reached"] = fit->reached;
+    f["resolution"] = fit->fine_resolution;
+    f["coarse_resolution"] = fit->coarse.stats.resolution;
+    f["corrections"] = fit->corrections;
+    f["fine_evaluations"] = fit->fine_evaluations;
+    f["gradient_evaluations"] = fit->gradient_evaluations;
+    f["seconds"] = fit->seconds;
     j["fit"] = f;
   }
   return j;
@@ -682,8 +678,9 @@ std::string LookupPatternResult::summary(const Library& lib) const {
   std::string s = "entry " + std::to_string(hit.entry) + " (topology " + std::to_string(e.topology) + ", E " +
                   std::to_string(e.E) + " MPa, nu " + std::to_string(e.nu) + ")";
   if (fit)
-    s += ", fitted to E " + std::to_string(fit->stats.final.E) + " MPa, nu " + std::to_string(fit->stats.final.nu) +
-         " (error " + std::to_string(100 * fit->stats.final.relative_error) + " %)";
+    s += ", fitted to E " + std::to_string(fit->fine.E) + " MPa, nu " + std::to_string(fit->fine.nu) + ", A " +
+         std::to_string(fit->fine.anisotropy) + " (error " + std::to_string(100 * fit->fine.relative_error) +
+         " % at resolution " + std::to_string(fit->fine_resolution) + ")";
   return s;
 }
 

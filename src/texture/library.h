@@ -25,6 +25,7 @@
 #include "core/shards.h"
 #include "texture/coverage.h"
 #include "texture/fit.h"
+#include "texture/fit_two_level.h"
 #include "texture/library_sweep.h"
 #include "texture/pattern.h"
 
@@ -45,7 +46,7 @@ struct LibraryOptions {
   //! from those entries (the fits often reach beyond the sweeps' hulls).
   int frontier_rounds = 3;
   int fit_max_iterations = 20;
-  int fit_max_resolution = 40;  //!< the fits' mesher resolution is the automatic one up to this
+  int fit_max_resolution = 32;  //!< the fits' meshes at most; checked at `resolution` (fit_two_level.h)
   //! Mesher resolution of the entries' figures (and of `texture lookup`'s fit); 0: each
   //! pattern's automatic one, what `texture homogenize` and `texture fit` use by default.
   int resolution = 0;
@@ -145,23 +146,25 @@ LookupResult lookup(const Library& library, double youngs_modulus_mpa, double po
 struct LookupOptions {
   bool fit = true;          //!< fit the nearest entry to the exact target (else return it as is)
   int max_iterations = 20;  //!< of that fit
+  int coarse_resolution = 32;  //!< the fit's meshes at most (fit_two_level.h); checked at the library's
 };
 
 struct LookupPatternResult {
   LookupResult hit;
   double target_E = 0, target_nu = 0;
   Pattern pattern;               //!< the fitted pattern (or the entry's)
-  std::optional<FitResult> fit;  //!< when options.fit
+  std::optional<TwoLevelFitResult> fit;  //!< when options.fit
   bool reached = true;           //!< the fit met the library's tolerance (true without a fit)
   std::vector<StageTime> stages;
   //! report.json stats: target {E, nu}, entry {index, topology, E, nu, G, anisotropy}, distance,
-  //! and fit (FitStats plus C) when fitted.
+  //! and fit (the last coarse fit's FitStats, with E, nu, G, anisotropy, relative_error, reached
+  //! and resolution of the fine check) when fitted.
   Json to_json(const Library& library) const;
   std::string summary(const Library& library) const;
 };
 
-//! `texture lookup`: the nearest entry, fitted to the target at the library's resolution with
-//! its material. InfeasibleError "NAME: ... outside the library's coverage; the nearest covered
+//! `texture lookup`: the nearest entry, fitted to the target with the library's material on
+//! coarse meshes and checked at the library's resolution (fit_two_level.h). InfeasibleError "NAME: ... outside the library's coverage; the nearest covered
 //! point is ..." when the nearest entry is more than one grid step away.
 LookupPatternResult lookup_pattern(const Library& library, const std::string& name, double youngs_modulus_mpa,
                                    double poisson_ratio, const LookupOptions& options = {},
