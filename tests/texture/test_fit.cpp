@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "texture/enumerate.h"
 #include "texture/fit.h"
+#include "texture/fit_two_level.h"
 #include "texture/pattern.h"
 #include "testing.h"
 
@@ -79,6 +80,40 @@ TEST(Fit, MeetsIsotropicTargetsInsideATopologysRange) {
     EXPECT_NEAR(r.stats.final.E, E, 0.03 * E);
     EXPECT_NEAR(r.stats.final.nu, nu, 0.02);
   }
+}
+
+TEST(Fit, TwoLevelFitLandsOnTheTargetAtTheFineResolution) {
+  // The target is S^H at resolution 20 of known parameters; the fit runs on resolution-12 meshes,
+  // whose C^H differs by ~0.8 %. The bias correction of fit_two_level.h brings the fine S^H
+  // closer (the floor is the meshes' own noise: C^H jumps a little where the stuffing changes);
+  // without it (corrections = 0) the result keeps the coarse mesh's bias.
+  Pattern start = Pattern::from_topology({{5, 14}, {8, 14}}, ThicknessOn::kNodes, 0.5);
+  start.set_parameters({0.85, 0.65, 0.15, 0.55, 0.15, 0.3, 0.7, 1.0});
+  Pattern truth = start;
+  truth.set_parameters({0.85, 0.65, 0.15, 0.55, 0.15, 0.36, 0.8, 0.9});
+  PatternGradientOptions g;
+  g.resolution = 20;
+  g.derivatives = false;
+  FitTarget target;
+  target.S = pattern_gradient(truth, g).S;
+  TwoLevelFitOptions o;
+  o.fit.max_iterations = 15;
+  o.fit.tolerance = 0.003;
+  o.coarse_resolution = 12;
+  o.fine_resolution = 20;
+  o.isotropic = false;
+  o.corrections = 0;
+  const TwoLevelFitResult plain = fit_two_level(start, target, o);
+  o.corrections = 2;
+  const TwoLevelFitResult corrected = fit_two_level(start, target, o);
+  std::printf("fine error: plain %.3f %%, corrected %.3f %% after %d corrections\n", 100 * plain.fine.relative_error,
+              100 * corrected.fine.relative_error, corrected.corrections);
+  EXPECT_EQ(corrected.fine_resolution, 20);
+  EXPECT_GE(corrected.fine_evaluations, 1);
+  EXPECT_GT(plain.fine.relative_error, 0.003);
+  EXPECT_GE(corrected.corrections, 1);
+  EXPECT_LT(corrected.fine.relative_error, 0.9 * plain.fine.relative_error);
+  EXPECT_LT(corrected.fine.relative_error, plain.fine.relative_error);
 }
 
 }  // namespace
