@@ -240,14 +240,17 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
   const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
 
   // Runs (a shard of) a stage; returns its merged results, or nullopt when shards are pending.
-  auto run_stage = [&](const ShardedStage& stage) -> std::optional<std::vector<Json>> {
+  // Local runs: `o.shards` shards for the sweeps (many small tasks); one target per shard for the
+  // fits, which take a minute each, so that progress and resuming go target by target.
+  auto run_stage = [&](const ShardedStage& stage, bool one_task_per_shard = false) -> std::optional<std::vector<Json>> {
     auto scope = log.stage(stage.name);
     if (shard) {
       if (auto merged = merge_shards(shards_dir, stage, shard->count)) return merged;
       run_shard(shards_dir, stage, *shard);
       return merge_shards(shards_dir, stage, shard->count);
     }
-    const int n = shards_on_disk(shards_dir, stage).value_or(std::min(o.shards, std::max(1, stage.tasks)));
+    const int n = shards_on_disk(shards_dir, stage)
+                      .value_or(one_task_per_shard ? std::max(1, stage.tasks) : std::min(o.shards, std::max(1, stage.tasks)));
     run_missing_shards(shards_dir, stage, n, threads, log);
     return merge_shards(shards_dir, stage, n);
   };
@@ -426,7 +429,7 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
     seeds.resize(std::min(keep, seeds.size()));
     return fit_target(std::pow(10.0, q[0]), q[1], seeds, o, en.topologies).to_json();
   };
-  const auto map_results = run_stage(map);
+  const auto map_results = run_stage(map, true);
   if (!map_results) {
     result.pending = map.name;
     result.stages = log.times();
@@ -494,7 +497,7 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
       const EnuPoint q = lattice(cells[i][0], cells[i][1]);
       return fit_target(std::pow(10.0, q[0]), q[1], seeds[i], o, en.topologies).to_json();
     };
-    const auto results = run_stage(frontier);
+    const auto results = run_stage(frontier, true);
     if (!results) {
       result.pending = frontier.name;
       result.stages = log.times();
