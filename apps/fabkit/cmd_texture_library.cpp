@@ -89,7 +89,7 @@ struct LookupArgs {
   double poisson = 0;
   bool no_fit = false;
   int max_iterations = 20;
-  int coarse_resolution = 32;
+  int coarse_resolution = 0;
 };
 
 
@@ -183,7 +183,7 @@ void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global
   look->add_flag("--no-fit", l->no_fit, "Return the nearest entry as it is");
   look->add_option("--max-iterations", l->max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
   look->add_option("--fit-resolution", l->coarse_resolution,
-                   "Mesher resolution of the fit at most (checked at the library's resolution)")
+                   "Mesher resolution of the fit at most, checked at the library's resolution (0: the library's)")
       ->capture_default_str();
   look->callback([l, &global, &action] { action = [l, &global] { return run_lookup(*l, global); }; });
 }

@@ -281,6 +281,7 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
   Library lib;
   lib.material = o.material;
   lib.resolution = o.resolution;
+  lib.fit_resolution = o.fit_max_resolution;
   LibraryStats& st = lib.stats;
   std::map<int, std::vector<SweepPoint>> iso;  // topology → its nearly isotropic points
   for (const Json& j : *coarse_results) {
@@ -570,6 +571,7 @@ Library read_library(const std::string& path) {
     lib.material.cell_size_mm = m.at("cell_size_mm").get<double>();
     lib.material.d_min_mm = m.at("d_min_mm").get<double>();
     lib.resolution = j.at("options").value("resolution", 0);
+    lib.fit_resolution = j.at("options").value("fit_max_resolution", 32);
     lib.log_e_step = j.at("grid_step").at("log10_E").get<double>();
     lib.nu_step = j.at("grid_step").at("nu").get<double>();
     for (const Json& c : j.at("coverage")) {
@@ -636,7 +638,7 @@ LookupPatternResult lookup_pattern(const Library& lib, const std::string& name, 
     TwoLevelFitOptions f;
     f.fit = fit_options(lib.material);
     f.fit.max_iterations = options.max_iterations;
-    f.coarse_resolution = options.coarse_resolution;
+    f.coarse_resolution = options.coarse_resolution > 0 ? options.coarse_resolution : lib.fit_resolution;
     f.fine_resolution = lib.resolution;
     StageLog log(progress);
     {

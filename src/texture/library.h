@@ -107,7 +107,8 @@ struct Library {
   double log_e_step = 0, nu_step = 0;      //!< spacing of the target grid
   std::vector<TopologyCoverage> coverage;  //!< the covering set's, pick order
   SweepMaterial material;
-  int resolution = 0;  //!< LibraryOptions::resolution
+  int resolution = 0;      //!< LibraryOptions::resolution
+  int fit_resolution = 32;  //!< LibraryOptions::fit_max_resolution
 };
 
 struct LibraryBuildResult {
@@ -146,7 +147,9 @@ LookupResult lookup(const Library& library, double youngs_modulus_mpa, double po
 struct LookupOptions {
   bool fit = true;          //!< fit the nearest entry to the exact target (else return it as is)
   int max_iterations = 20;  //!< of that fit
-  int coarse_resolution = 32;  //!< the fit's meshes at most (fit_two_level.h); checked at the library's
+  //! The fit's meshes at most (fit_two_level.h), checked at the library's resolution; 0: the
+  //! library's fit_max_resolution.
+  int coarse_resolution = 0;
 };
 
 struct LookupPatternResult {
