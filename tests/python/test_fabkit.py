@@ -170,9 +170,16 @@ def test_texture_is_what_the_cli_computes(tmp_path):
 
 
 def test_fit_and_lookup_are_what_the_cli_computes(tmp_path):
-    report, out = cli_report(tmp_path, "texture", "fit", CROSS, "--E", "2MPa", "--nu", "0.2", "--resolution", "12",
-                             "--max-iterations", "3")
+    # Out of reach in 3 iterations (the cross has ν ≈ 0): the CLI exits 3 after writing the closest
+    # point, the binding returns it with stats["reached"] false.
+    out = str(tmp_path / "cli")
+    code, _, err = cli("texture", "fit", CROSS, "--E", "2MPa", "--nu", "0.2", "--resolution", "12",
+                       "--max-iterations", "3", "-q", "-o", out)
+    assert code == 3, err
+    with open(os.path.join(out, "report.json")) as f:
+        report = json.load(f)
     fit = fabkit.texture.fit(CROSS, E=2.0, nu=0.2, resolution=12, max_iterations=3)
+    assert not fit.stats["reached"]
     cli_stats = report["results"]["stats"]
     assert strip(fit.stats) == strip({k: cli_stats[k] for k in fit.stats})
     np.testing.assert_array_equal(fit.C, np.array(cli_stats["C"]))
