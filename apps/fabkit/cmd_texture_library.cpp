@@ -109,8 +109,8 @@ int run_lookup(const LookupArgs& args, const GlobalOptions& global) {
   lo.fit = !args.no_fit;
   lo.max_iterations = args.max_iterations;
   lo.coarse_resolution = args.coarse_resolution;
+  OutputDir dir(args.out);  // before the fit: an unwritable OUT is refused at once
   const texture::LookupPatternResult r = texture::lookup_pattern(lib, path, E, args.poisson, lo, progress.callback());
-  OutputDir dir(args.out);
   report.set_input(path);
   report.parameters() = {{"E", E}, {"nu", args.poisson}, {"fit", lo.fit}, {"max_iterations", lo.max_iterations}};
   report.add_stages(r.stages);

@@ -165,6 +165,7 @@ TEST(CliLibrarySlow, ShippedLibraryLookupsTileAndHomogenizeWithinTwoPercent) {
     char args[160];
     std::snprintf(args, sizeof args, " --E %.6gMPa --nu %.6g", E, nu);
     const std::string d = out + "/" + std::to_string(k++);
+    fs::create_directories(d);
     const RunResult r = run("texture lookup -q " + lib + args + " -o " + d + "/l");
     ASSERT_EQ(r.code, 0) << args << ": " << r.err;
     ASSERT_EQ(run("texture tile -q " + d + "/l/pattern.json --cells 2x2x1 -o " + d + "/t").code, 0) << args;
