@@ -90,6 +90,7 @@ struct LookupArgs {
   bool no_fit = false;
   int max_iterations = 20;
   int coarse_resolution = 0;
+  int seeds = 3;
 };
 
 
@@ -109,6 +110,7 @@ int run_lookup(const LookupArgs& args, const GlobalOptions& global) {
   lo.fit = !args.no_fit;
   lo.max_iterations = args.max_iterations;
   lo.coarse_resolution = args.coarse_resolution;
+  lo.seeds = args.seeds;
   OutputDir dir(args.out);  // before the fit: an unwritable OUT is refused at once
   const texture::LookupPatternResult r = texture::lookup_pattern(lib, path, E, args.poisson, lo, progress.callback());
   report.set_input(path);
@@ -182,6 +184,8 @@ void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global
   look->add_option("--nu", l->poisson, "Target Poisson's ratio")->required();
   look->add_flag("--no-fit", l->no_fit, "Return the nearest entry as it is");
   look->add_option("--max-iterations", l->max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
+  look->add_option("--seeds", l->seeds, "Entries tried as the start, nearest first (within 1.5 grid steps)")
+      ->capture_default_str();
   look->add_option("--fit-resolution", l->coarse_resolution,
                    "Mesher resolution of the fit at most, checked at the library's resolution (0: the library's)")
       ->capture_default_str();

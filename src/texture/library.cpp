@@ -640,10 +640,27 @@ LookupPatternResult lookup_pattern(const Library& lib, const std::string& name, 
     f.fit.max_iterations = options.max_iterations;
     f.coarse_resolution = options.coarse_resolution > 0 ? options.coarse_resolution : lib.fit_resolution;
     f.fine_resolution = lib.resolution;
+    // The entries by distance in grid steps; the nearest first.
+    std::vector<std::pair<double, int>> order;
+    for (size_t k = 0; k < lib.entries.size(); ++k) {
+      const LibraryEntry& e = lib.entries[k];
+      const double u = (std::log10(e.E) - std::log10(E)) / lib.log_e_step, v = (e.nu - nu) / lib.nu_step;
+      order.push_back({std::sqrt(u * u + v * v), static_cast<int>(k)});
+    }
+    std::sort(order.begin(), order.end());
     StageLog log(progress);
     {
       auto stage = log.stage("fit");
-      r.fit = fit_two_level(entry.pattern, FitTarget::isotropic(E, nu), f, progress);
+      for (size_t k = 0; k < order.size() && static_cast<int>(k) < std::max(1, options.seeds); ++k) {
+        if (k > 0 && order[k].first > 1.5) break;
+        TwoLevelFitResult fit = fit_two_level(lib.entries[order[k].second].pattern, FitTarget::isotropic(E, nu), f, progress);
+        if (!r.fit || fit.fine.relative_error < r.fit->fine.relative_error || (fit.reached && !r.fit->reached)) {
+          r.hit.entry = order[k].second;
+          r.hit.distance = order[k].first;
+          r.fit = std::move(fit);
+        }
+        if (r.fit->reached) break;
+      }
     }
     r.pattern = r.fit->pattern;
     r.reached = r.fit->reached;

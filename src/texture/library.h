@@ -150,10 +150,13 @@ struct LookupOptions {
   //! The fit's meshes at most (fit_two_level.h), checked at the library's resolution; 0: the
   //! library's fit_max_resolution.
   int coarse_resolution = 0;
+  //! Entries tried as the fit's start, nearest first, within 1.5 grid steps (the nearest always),
+  //! until one reaches the target.
+  int seeds = 3;
 };
 
 struct LookupPatternResult {
-  LookupResult hit;
+  LookupResult hit;  //!< the entry the result starts from (the nearest unless its fit missed)
   double target_E = 0, target_nu = 0;
   Pattern pattern;               //!< the fitted pattern (or the entry's)
   std::optional<TwoLevelFitResult> fit;  //!< when options.fit
