@@ -284,10 +284,12 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
   lib.fit_resolution = o.fit_max_resolution;
   LibraryStats& st = lib.stats;
   std::map<int, std::vector<SweepPoint>> iso;  // topology → its nearly isotropic points
+  std::map<int, int> coarse_points_of;         // topology → its homogenized coarse points
   for (const Json& j : *coarse_results) {
     const TopologySweep s = TopologySweep::from_json(j);
     st.cpu_seconds_coarse += s.seconds;
     st.coarse_points += static_cast<int>(s.points.size());
+    coarse_points_of[s.topology] = static_cast<int>(s.points.size());
     for (const SweepPoint& p : s.points)
       if (isotropic(p, o)) iso[s.topology].push_back(p);
   }
@@ -309,8 +311,7 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
     CoverageMask u;
     bool first = true;
     for (int t : topos) {
-      const TopologySweep s = TopologySweep::from_json((*coarse_results)[std::find(ids.begin(), ids.end(), t) - ids.begin()]);
-      f.points += static_cast<int>(s.points.size());
+      f.points += coarse_points_of[t];
       for (const SweepPoint& p : iso[t]) {
         ++f.isotropic_points;
         f.E_min = first ? p.E : std::min(f.E_min, p.E);
