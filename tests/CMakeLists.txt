@@ -51,9 +51,24 @@ fabkit_add_test(test_library_sweep texture/test_library_sweep.cpp fast fabkit_te
 if(NOT FABKIT_SANITIZE)
   fabkit_add_test(test_shape_derivative_fd texture/test_shape_derivative_fd.cpp fast fabkit_texture)
   fabkit_add_test(test_fit texture/test_fit.cpp fast fabkit_texture)
-  fabkit_add_test(test_cli_library apps/test_cli_library.cpp fast fabkit_core_base)
-  target_link_libraries(test_cli_library PRIVATE nlohmann_json::nlohmann_json)
+  # The small library the CLI tests read is built once, by a fixture test, into the build tree:
+  # FABKIT_TEST_LIBRARY names the folder, which holds the library (lib/) and its options
+  # (options.txt, read by the sharded rebuild).
+  set(cli_library_dir ${CMAKE_CURRENT_BINARY_DIR}/cli_library_fixture)
+  set(cli_library_options "--topologies 4,36,39,50,53,61,73 --variants 6 --fine-variants 12 \
+--sweep-resolution 10 --fine-resolution 10 --grid 6 6 --max-iterations 10 --fit-resolution 12 \
+--resolution 12 --seeds 2 --frontier-rounds 1")
+  add_executable(test_cli_library apps/test_cli_library.cpp)
+  target_link_libraries(test_cli_library PRIVATE fabkit_core_base fabkit_testing GTest::gtest GTest::gtest_main
+                        nlohmann_json::nlohmann_json)
   add_dependencies(test_cli_library fabkit)
+  add_test(NAME CliLibrary.BuildTheSmallLibrary
+           COMMAND sh -c "rm -rf '${cli_library_dir}' && mkdir -p '${cli_library_dir}' && \
+echo '${cli_library_options}' > '${cli_library_dir}/options.txt' && \
+exec '$<TARGET_FILE:fabkit>' texture library build -q -o '${cli_library_dir}/lib' ${cli_library_options} --threads 1")
+  set_tests_properties(CliLibrary.BuildTheSmallLibrary PROPERTIES LABELS fast FIXTURES_SETUP cli_library)
+  gtest_discover_tests(test_cli_library DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast FIXTURES_REQUIRED cli_library
+                       ENVIRONMENT FABKIT_TEST_LIBRARY=${cli_library_dir})
   fabkit_add_test(test_cli_library_slow apps/test_cli_library.cpp slow fabkit_core_base)
   target_link_libraries(test_cli_library_slow PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli_library_slow PRIVATE FABKIT_SLOW_TESTS)

@@ -1,5 +1,5 @@
 // `fabkit texture library build` and `fabkit texture lookup` on a small library (7 topologies of
-// one interface family, coarse meshes, one frontier round): a build run as shards in any order equals the
+// one interface family, coarse meshes, one frontier round; built by a ctest fixture): a build run as shards in any order equals the
 // single-process build entry for entry, a rerun reuses every shard, lookups inside the coverage
 // return printable patterns whose C^H is within 2 % of the target (checked by `texture
 // homogenize`, the thesis's criterion of §5.3), and bad input is refused.
@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 
@@ -14,10 +16,6 @@
 
 namespace fabkit {
 namespace {
-
-const std::string kSmall =
-    " --topologies 4,36,39,50,53,61,73 --variants 6 --fine-variants 12 --sweep-resolution 10 --fine-resolution 10"
-    " --grid 6 6 --max-iterations 10 --fit-resolution 12 --resolution 12 --seeds 2 --frontier-rounds 1";
 
 nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse(slurp(path)); }
 
@@ -44,19 +42,27 @@ double relative_compliance_error(const nlohmann::json& c, double E, double nu) {
 
 #ifndef FABKIT_SLOW_TESTS
 
-// The small library, built once per test program (single process, one thread).
-const std::string& small_library() {
-  static const std::string dir = [] {
-    const std::string d = testing::temp_dir() + "/lib";
-    const RunResult r = run("texture library build -q -o " + d + kSmall + " --threads 1");
-    EXPECT_EQ(r.code, 0) << r.err;
-    return d;
-  }();
-  return dir;
+// The small library, built once by the fixture test CliLibrary.BuildTheSmallLibrary
+// (tests/CMakeLists.txt) in a single process with one thread; FABKIT_TEST_LIBRARY names its
+// folder: lib/ and the build's options, options.txt.
+std::string fixture_dir() {
+  const char* d = std::getenv("FABKIT_TEST_LIBRARY");
+  return d ? d : "";
+}
+std::string small_library() {
+  const std::string d = fixture_dir() + "/lib";
+  EXPECT_TRUE(fs::exists(d + "/library.json")) << "run through ctest: the fixture builds " << d;
+  return d;
+}
+std::string small_options() {
+  std::string s = slurp(fixture_dir() + "/options.txt");
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  EXPECT_FALSE(s.empty());
+  return " " + s;
 }
 
 TEST(CliLibrary, BuildWritesTheLibraryItsFigureAndItsReport) {
-  const std::string& d = small_library();
+  const std::string d = small_library();
   const auto lib = read_json(d + "/library.json");
   EXPECT_EQ(lib["format"], "fabkit-texture-library");
   const auto& s = lib["stats"];
@@ -77,7 +83,8 @@ TEST(CliLibrary, BuildWritesTheLibraryItsFigureAndItsReport) {
 }
 
 TEST(CliLibrary, ShardsInAnyOrderGiveTheSameLibraryAndARerunReusesThem) {
-  const std::string& one = small_library();
+  const std::string one = small_library();
+  const std::string kSmall = small_options();
   const std::string d = testing::temp_dir() + "/sharded";
   // Two shards per stage (coarse, fine, map, frontier-1), each run in reverse order, until the
   // library is there.
@@ -102,7 +109,7 @@ TEST(CliLibrary, ShardsInAnyOrderGiveTheSameLibraryAndARerunReusesThem) {
 }
 
 TEST(CliLibrary, LookupInsideTheCoverageGivesAPrintablePatternWithinTwoPercent) {
-  const std::string& d = small_library();
+  const std::string d = small_library();
   const auto lib = read_json(d + "/library.json");
   const auto& e = lib["entries"][0];
   // Half a grid step off the entry in both axes.
@@ -127,7 +134,7 @@ TEST(CliLibrary, LookupInsideTheCoverageGivesAPrintablePatternWithinTwoPercent) 
 }
 
 TEST(CliLibrary, LookupOutsideTheCoverageAndBadInputAreRefused) {
-  const std::string& d = small_library();
+  const std::string d = small_library();
   const std::string out = testing::temp_dir();
   // Stiffer than anything in the library: exit 3, naming the nearest covered point.
   expect_refused("texture lookup " + d + " --E 150MPa --nu 0.3", 3, "nearest covered point");
