@@ -30,8 +30,10 @@ struct TetHomogenizationOptions {
   TetSolver solver = TetSolver::kAuto;
   int direct_max_dofs = 30000;  //!< kAuto switches to kIterative above this many dofs
   //! kIterative stops a column when ‖F − K X‖ ≤ tolerance · ‖F‖. C^H is an energy, so its relative
-  //! error is of the order of the square of this.
-  double iterative_tolerance = 1e-10;
+  //! error is of the order of the square of this: at 1e-6 the 67k-tet cross lattice of bench_texture
+  //! has C^H within 1e-9 · ‖C^H‖ of the 1e-10 solve (and 36 instead of 62 iterations), far below
+  //! the mesh's own error (BENCHMARKS.md).
+  double iterative_tolerance = 1e-6;
   int max_iterations = 2000;  //!< kIterative throws InternalError beyond this
 };
 

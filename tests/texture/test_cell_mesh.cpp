@@ -198,7 +198,10 @@ TEST(CellMesh, RejectsAsymmetricNetworks) {
 TEST(CubicHomogenize, OctantSolverEqualsTheFullPeriodicSolver) {
   for (const auto& [p, n] : {std::pair{pattern({{0, 1}}, 1.0), 12}, std::pair{pattern({{1, 14}, {3, 14}}, 0.8), 8}}) {
     const CellMesh c = mesh(p, n);
-    const auto full = homogenize_tets(c.tets, cell_options(c));
+    // The full solve to a residual of 1e-10 (the default 1e-6 leaves C^H within ~1e-8).
+    TetHomogenizationOptions tight = cell_options(c);
+    tight.iterative_tolerance = 1e-10;
+    const auto full = homogenize_tets(c.tets, tight);
     const auto octant = homogenize_cubic_cell(c.tets, cell_options(c));
     EXPECT_LE((full.stiffness - octant.stiffness).norm(), 1e-9 * full.stiffness.norm());
     EXPECT_NEAR(full.volume_fraction, octant.volume_fraction, 1e-12);
