@@ -7,6 +7,7 @@ add_library(fabkit_texture STATIC
   elasticity.cpp
   voxel_homogenize.cpp
   tet_mesh.cpp
+  p2_block_solver.cpp
   tet_homogenize.cpp
   strut_field.cpp
   shape_velocity.cpp

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/sparse.h"
+#include "texture/p2_block_solver.h"
 #include "texture/p2_element.h"
 #include "texture/symmetry.h"
 #include "texture/tet_homogenize.h"
@@ -33,6 +34,108 @@ struct CaseResult {
   int dofs = 0;
   double seconds_factor = 0.0, seconds_solve = 0.0;
 };
+
+// Mirror conditions (see the header): bit k of mask[a] = component k vanishes on planes ⟂ a.
+constexpr MirrorCase kCases[2] = {{0, {0b001, 0b010, 0b100}}, {3, {0b001, 0b101, 0b011}}};
+
+// Components each node holds at zero in a mirror case.
+std::vector<std::uint8_t> fixed_components(const std::vector<std::uint8_t>& on_plane, const MirrorCase& mc) {
+  std::vector<std::uint8_t> fixed(on_plane.size(), 0);
+  for (std::size_t i = 0; i < on_plane.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      if (on_plane[i] & (1 << a)) fixed[i] |= mc.mask[a];
+  return fixed;
+}
+
+// The octant's two mirror cases by conjugate gradients: one block assembly, each case's copy
+// constrained by its mirror conditions, the two-level preconditioner on the P1 space of the octant
+// (same conditions), all right-hand sides of a case in one block solve.
+void homogenize_cubic_cell_iteratively(const TetMesh& mesh, const TetHomogenizationOptions& opt,
+                                       std::vector<Vec3>&& nodes, std::vector<std::array<int, 10>>&& elem,
+                                       std::vector<int>&& octant_tets, const std::vector<std::uint8_t>& on_plane,
+                                       const Vec3& centre, const Vec3& hi, double octant_volume,
+                                       TetHomogenizationResult& result, CubicCellFields* fields) {
+  const auto t0 = Clock::now();
+  const int n_nodes = static_cast<int>(nodes.size());
+  const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
+  const double lambda = c(0, 1), mu = c(3, 3);
+  BlockLower k(elem, n_nodes, /*pin_first=*/false);
+  Block6 load = Block6::Zero(3 * n_nodes, 6);
+  double solid_volume = 0.0;
+  P2Element pe;
+  for (std::size_t t = 0; t < elem.size(); ++t) {
+    const auto& v = mesh.tets[octant_tets[t]];
+    p2_element({mesh.nodes[v[0]], mesh.nodes[v[1]], mesh.nodes[v[2]], mesh.nodes[v[3]]}, c, pe);
+    if (!(pe.volume > 1e-14 * octant_volume))
+      throw InputError("tet mesh has a degenerate tetrahedron (" + std::to_string(octant_tets[t]) + ")");
+    solid_volume += pe.volume;
+    const auto& e = elem[t];
+    for (int p = 0; p < 10; ++p) {
+      load.middleRows<3>(3 * e[p]) += pe.strain_load.middleRows<3>(3 * p);
+      for (int q = 0; q < 10; ++q)
+        if (e[p] >= e[q]) k.add(e[p], e[q], pe.stiffness.block<3, 3>(3 * p, 3 * q));
+    }
+  }
+  result.seconds_setup = seconds_since(t0);
+
+  // The coarse solves are small triangular products: a second BLAS thread would spin (sched_yield)
+  // against the two threads of the fine products.
+  const ScopedBlasThreads blas_threads(1);
+  Eigen::MatrixXd chi_all(3 * n_nodes, 4);
+  Eigen::Matrix<double, 6, 1> column[2];
+  for (int ci = 0; ci < 2; ++ci) {
+    const MirrorCase& mc = kCases[ci];
+    const auto t1 = Clock::now();
+    const std::vector<std::uint8_t> fixed = fixed_components(on_plane, mc);
+    BlockLower kc = k;
+    kc.constrain(fixed);
+    TwoLevel preconditioner(kc, build_coarse_space(mesh, octant_tets, elem, n_nodes, lambda, mu, false, fixed));
+    result.seconds_factor += seconds_since(t1);
+    const auto t2 = Clock::now();
+    // The normal-strain case's mirror conditions hold for ε_yy and ε_zz too: with fields, all three.
+    const std::vector<int> strains = mc.strain == 0 && fields ? std::vector<int>{0, 1, 2} : std::vector<int>{mc.strain};
+    Block6 f = Block6::Zero(3 * n_nodes, 6);
+    for (int s : strains) f.col(s) = load.col(s);
+    for (int i = 0; i < n_nodes; ++i)
+      for (int a = 0; a < 3; ++a)
+        if (fixed[i] >> a & 1) f.row(3 * i + a).setZero();
+    Block6 x;
+    result.iterations = std::max(result.iterations, solve_cg(kc, preconditioner, f, x, opt.iterative_tolerance,
+                                                             opt.max_iterations));
+    result.seconds_solve += seconds_since(t2);
+    // Average stress for the unit strain: (|Y_s| C e − Fᵀ χ) (eq. 5.7 with K χ = F); χ is zero on
+    // the fixed components, so the unmasked load gives the same product.
+    column[ci] = solid_volume * c.col(mc.strain) - load.transpose() * x.col(mc.strain);
+    for (std::size_t j = 0; j < strains.size(); ++j) chi_all.col(ci == 0 ? j : 3) = x.col(strains[j]);
+    int n_fixed = 0;
+    for (std::uint8_t m : fixed) n_fixed += (m & 1) + (m >> 1 & 1) + (m >> 2 & 1);
+    result.dofs = std::max(result.dofs, 3 * n_nodes - n_fixed);
+  }
+  const double c11 = column[0][0] / octant_volume;
+  const double c12 = 0.5 * (column[0][1] + column[0][2]) / octant_volume;
+  const double c44 = column[1][3] / octant_volume;
+  Matrix6d ch = Matrix6d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) ch(i, j) = c12;
+    ch(i, i) = c11;
+    ch(i + 3, i + 3) = c44;
+  }
+  result.stiffness = ch;
+  result.iterative = true;
+  result.volume_fraction = solid_volume / octant_volume;
+  result.tets = static_cast<int>(mesh.tets.size());
+  result.nodes = n_nodes;
+  if (fields) {
+    fields->nodes = std::move(nodes);
+    fields->elements = std::move(elem);
+    fields->mesh_tets = std::move(octant_tets);
+    fields->centre = centre;
+    fields->cell_max = hi;
+    fields->octant_volume = octant_volume;
+    fields->chi = std::move(chi_all);
+    fields->base_stiffness = c;
+  }
+}
 
 }  // namespace
 
@@ -96,6 +199,18 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
     for (int a = 0; a < 3; ++a)
       if (std::abs(nodes[i][a] - centre[a]) <= tol || std::abs(nodes[i][a] - hi[a]) <= tol) on_plane[i] |= 1 << a;
 
+  // Direct factorizations up to direct_max_dofs, then the two-level conjugate gradients of
+  // p2_block_solver.h (the same switch as homogenize_tets).
+  const bool iterative = opt.solver == TetSolver::kIterative ||
+                         (opt.solver == TetSolver::kAuto && 3 * n_nodes > opt.direct_max_dofs);
+  if (iterative) {
+    const double seconds_octant = seconds_since(t0);
+    homogenize_cubic_cell_iteratively(mesh, opt, std::move(nodes), std::move(elem), std::move(octant_tets), on_plane,
+                                      centre, hi, half * half * half, result, fields);
+    result.seconds_setup += seconds_octant;
+    return result;
+  }
+
   // Assembly of the octant (all 3 components of every node).
   const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
   const double octant_volume = half * half * half;
@@ -128,7 +243,7 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
   result.seconds_setup = seconds_since(t0);
 
   // Mirror conditions (see the header): bit k of mask[a] = component k vanishes on planes ⟂ a.
-  const MirrorCase cases[2] = {{0, {0b001, 0b010, 0b100}}, {3, {0b001, 0b101, 0b011}}};
+  const MirrorCase* cases = kCases;
   const auto solve_case = [&](const MirrorCase& mc) {
     CaseResult out;
     std::vector<int> free_of(3 * n_nodes, -1);

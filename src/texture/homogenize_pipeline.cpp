@@ -35,6 +35,8 @@ void finish(HomogenizeResult& r) {
   st.volume_fraction = h.volume_fraction;
   st.tets = h.tets;
   st.dofs = h.dofs;
+  st.solver = h.iterative ? "iterative" : "direct";
+  st.iterations = h.iterations;
   st.seconds_setup = h.seconds_setup;
   st.seconds_factor = h.seconds_factor;
   st.seconds_solve = h.seconds_solve;
@@ -109,6 +111,8 @@ Json HomogenizeStats::to_json() const {
   stats["volume_fraction"] = volume_fraction;
   stats["tets"] = tets;
   stats["dofs"] = dofs;
+  stats["solver"] = solver;
+  stats["iterations"] = iterations;
   stats["seconds"] = {{"setup", seconds_setup}, {"factor", seconds_factor}, {"solve", seconds_solve}};
   if (seconds_mesh) stats["seconds"]["mesh"] = *seconds_mesh;
   if (cell) stats["cell"] = cell->to_json();

@@ -30,11 +30,13 @@ struct HomogenizeStats {
   double anisotropy = 0;          //!< A = 2(1+ν)G/E, eq. 5.2
   double volume_fraction = 0;
   int tets = 0, dofs = 0;
+  std::string solver;  //!< "direct" (sparse Cholesky) or "iterative" (two-level conjugate gradients)
+  int iterations = 0;  //!< conjugate-gradient iterations of the slowest column (0 when direct)
   double seconds_setup = 0, seconds_factor = 0, seconds_solve = 0;
   std::optional<double> seconds_mesh;  //!< when the cell was meshed here
   std::optional<CellStats> cell;       //!< likewise
   //! report.json stats: convention, C, S, E, nu, G, anisotropy, volume_fraction, tets, dofs,
-  //! seconds (and cell when meshed here).
+  //! solver, iterations, seconds (and cell when meshed here).
   Json to_json() const;
 };
 

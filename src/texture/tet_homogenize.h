@@ -14,7 +14,7 @@ namespace fabkit::texture {
 
 //! How the six cell problems are solved.
 enum class TetSolver {
-  kAuto,       //!< kDirect below TetHomogenizationOptions::direct_max_dofs, else kIterative
+  kAuto,       //!< kDirect up to TetHomogenizationOptions::direct_max_dofs, else kIterative
   kDirect,     //!< one sparse Cholesky factorization of the full P2 stiffness (exact, memory-hungry)
   kIterative,  //!< conjugate gradients with a two-level (P1 coarse space + block Jacobi) preconditioner
 };
@@ -70,8 +70,11 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
 //! (the mirror planes through the centre and, by periodicity, the cell faces):
 //!   ε_xx: u_x = 0 on the x planes, u_y = 0 on the y planes, u_z = 0 on the z planes;
 //!   γ_yz: u_x = 0 on every plane, u_z = 0 on the y planes, u_y = 0 on the z planes.
-//! One eighth of the tets, two direct factorizations (run on two threads). Throws InputError if
-//! the node set is not O_h-symmetric, or as homogenize_tets. `iterations` is 0.
+//! One eighth of the tets, one system per case: up to direct_max_dofs two direct factorizations
+//! (run on two threads), above it (or with kIterative) the two-level conjugate gradients of
+//! p2_block_solver.h, the mirror conditions as constrained components (measured: as fast at 144k
+//! dofs, 1.6× faster at 206k, 5–8× less memory; BENCHMARKS.md). Throws InputError if the node set
+//! is not O_h-symmetric, or as homogenize_tets.
 //! The octant solutions of homogenize_cubic_cell, for the shape derivative (shape_derivative.h).
 struct CubicCellFields {
   std::vector<Vec3> nodes;                   //!< quadratic nodes of the octant, mm

@@ -210,6 +210,36 @@ TEST(CubicHomogenize, OctantSolverEqualsTheFullPeriodicSolver) {
   }
 }
 
+TEST(CubicHomogenize, IterativeOctantSolverEqualsTheDirectOne) {
+  // The two-level conjugate gradients with the mirror conditions as constrained components give
+  // the direct factorizations' C^H and octant fields (the fields the shape derivative reads).
+  for (const auto& [p, n] : {std::pair{pattern({{0, 1}}, 1.0), 12}, std::pair{pattern({{1, 14}, {3, 14}}, 0.8), 8}}) {
+    const CellMesh c = mesh(p, n);
+    TetHomogenizationOptions o = cell_options(c);
+    o.solver = TetSolver::kDirect;
+    CubicCellFields direct_fields, iterative_fields;
+    const auto direct = homogenize_cubic_cell(c.tets, o, &direct_fields);
+    o.solver = TetSolver::kIterative;
+    o.iterative_tolerance = 1e-10;
+    const auto iterative = homogenize_cubic_cell(c.tets, o, &iterative_fields);
+    EXPECT_FALSE(direct.iterative);
+    EXPECT_TRUE(iterative.iterative);
+    EXPECT_GT(iterative.iterations, 0);
+    EXPECT_EQ(iterative.dofs, direct.dofs);
+    EXPECT_LE((iterative.stiffness - direct.stiffness).norm(), 1e-9 * direct.stiffness.norm());
+    ASSERT_EQ(iterative_fields.chi.rows(), direct_fields.chi.rows());
+    ASSERT_EQ(iterative_fields.chi.cols(), 4);
+    for (int j = 0; j < 4; ++j)
+      EXPECT_LE((iterative_fields.chi.col(j) - direct_fields.chi.col(j)).norm(), 1e-7 * direct_fields.chi.col(j).norm()) << j;
+    // kAuto picks it above direct_max_dofs; the default tolerance keeps C^H to ~1e-8.
+    o = cell_options(c);
+    o.direct_max_dofs = 1000;
+    const auto automatic = homogenize_cubic_cell(c.tets, o);
+    EXPECT_TRUE(automatic.iterative);
+    EXPECT_LE((automatic.stiffness - direct.stiffness).norm(), 1e-7 * direct.stiffness.norm());
+  }
+}
+
 TEST(CubicHomogenize, PatternsArePositiveDefiniteAndBelowHashinShtrikman) {
   const double e = 200, nu = 0.35;
   const double k0 = e / (3 * (1 - 2 * nu)), g0 = e / (2 * (1 + nu));
