@@ -214,15 +214,22 @@ TwoLevel::TwoLevel(const BlockLower& k, CoarseSpace&& coarse)
   }
 }
 
-//! Additive, so one fine product per CG iteration.
-void TwoLevel::apply(const Block6& r, Block6& z) const {
+// Additive, so one fine product per CG iteration.
+void TwoLevel::apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>& active) const {
   const int n = static_cast<int>(d_inv_.size());
-  Eigen::MatrixXd rc = Eigen::MatrixXd::Zero(3 * nc_, 6);
+  int cols[6], m = 0;
+  for (int j = 0; j < 6; ++j)
+    if (active[j]) cols[m++] = j;
+  if (m == 0) return;
+  Eigen::MatrixXd rc = Eigen::MatrixXd::Zero(3 * nc_, m);
   for (int f = 0; f < n; ++f) {
     const auto& p = prolong_[f];
-    const auto rf = r.middleRows<3>(3 * f);
-    if (p.c0 >= 0) rc.middleRows<3>(3 * p.c0) += p.w * rf;
-    if (p.c1 >= 0) rc.middleRows<3>(3 * p.c1) += p.w * rf;
+    for (int a = 0; a < 3; ++a)
+      for (int k = 0; k < m; ++k) {
+        const double v = r(3 * f + a, cols[k]);
+        if (p.c0 >= 0) rc(3 * p.c0 + a, k) += p.w * v;
+        if (p.c1 >= 0) rc(3 * p.c1 + a, k) += p.w * v;
+      }
   }
   // Fixed coarse components are no part of the coarse space: their restricted residual is
   // dropped, so their coarse value is 0 and the prolongation never moves a fixed fine component.
@@ -233,20 +240,26 @@ void TwoLevel::apply(const Block6& r, Block6& z) const {
   const Eigen::MatrixXd xc = coarse_.solve(rc);
   for (int f = 0; f < n; ++f) {
     const auto& p = prolong_[f];
-    Eigen::Matrix<double, 3, 6> zf = d_inv_[f] * r.middleRows<3>(3 * f);
-    if (p.c0 >= 0) zf += p.w * xc.middleRows<3>(3 * p.c0);
-    if (p.c1 >= 0) zf += p.w * xc.middleRows<3>(3 * p.c1);
-    z.middleRows<3>(3 * f) = zf;
+    const Eigen::Matrix<double, 3, 6> zf = d_inv_[f] * r.middleRows<3>(3 * f);
+    for (int a = 0; a < 3; ++a)
+      for (int k = 0; k < m; ++k) {
+        double v = zf(a, cols[k]);
+        if (p.c0 >= 0) v += p.w * xc(3 * p.c0 + a, k);
+        if (p.c1 >= 0) v += p.w * xc(3 * p.c1 + a, k);
+        z(3 * f + a, cols[k]) = v;
+      }
   }
 }
 
 int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations) {
   const Eigen::Index n = f.rows();
   x = Block6::Zero(n, 6);
-  Block6 r = f, z(n, 6), p(n, 6), q(n, 6);
+  // z starts at zero: an inactive column of z keeps a finite value, which the zero steps of x
+  // then never turn into a NaN.
+  Block6 r = f, z = Block6::Zero(n, 6), p(n, 6), q(n, 6);
   Eigen::Array<double, 1, 6> goal = tol * f.colwise().norm().array();
   Eigen::Array<bool, 1, 6> active = f.colwise().norm().array() > 0;
-  m.apply(r, z);
+  m.apply(r, z, active);
   p = z;
   Eigen::Array<double, 1, 6> rz = (r.array() * z.array()).colwise().sum();
   int it = 0;
@@ -261,7 +274,7 @@ int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x,
     r -= q * alpha.matrix().asDiagonal();
     active = active && (r.colwise().norm().array() > goal);
     if (!active.any()) break;
-    m.apply(r, z);
+    m.apply(r, z, active);
     const Eigen::Array<double, 1, 6> rz_new = (r.array() * z.array()).colwise().sum();
     const Eigen::Array<double, 1, 6> beta = active.select(rz_new / rz, 0.0);
     p = z + p * beta.matrix().asDiagonal();

@@ -85,7 +85,9 @@ CoarseSpace build_coarse_space(const TetMesh& mesh, const std::vector<int>& tet_
 class TwoLevel {
  public:
   TwoLevel(const BlockLower& k, CoarseSpace&& coarse);
-  void apply(const Block6& r, Block6& z) const;
+  //! z = M r on the columns marked active (the coarse solve takes only those; the others of z
+  //! are left as they are).
+  void apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>& active) const;
 
  private:
   struct Prolong {
