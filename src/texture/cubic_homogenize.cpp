@@ -28,113 +28,224 @@ struct MirrorCase {
   std::array<int, 3> mask;
 };
 
-struct CaseResult {
-  Eigen::Matrix<double, 6, 1> column;  // C^H(:, strain) · |Y_octant|, before the volume division
-  Eigen::MatrixXd chi;                 // 3·nodes × strains, zero on the fixed dofs (fields only)
-  int dofs = 0;
-  double seconds_factor = 0.0, seconds_solve = 0.0;
-};
-
 // Mirror conditions (see the header): bit k of mask[a] = component k vanishes on planes ⟂ a.
 constexpr MirrorCase kCases[2] = {{0, {0b001, 0b010, 0b100}}, {3, {0b001, 0b101, 0b011}}};
 
+// The normal-strain case's mirror conditions hold for ε_yy and ε_zz too: with fields, all three.
+std::vector<int> case_strains(const MirrorCase& mc, bool fields) {
+  return mc.strain == 0 && fields ? std::vector<int>{0, 1, 2} : std::vector<int>{mc.strain};
+}
+
+// The octant x, y, z ≥ centre: its tets as P2 elements and the mirror planes of their nodes.
+struct Octant {
+  std::vector<std::array<int, 10>> elem;
+  std::vector<int> tets;              // per element: its tet in the input mesh
+  std::vector<Vec3> nodes;
+  std::vector<std::uint8_t> on_plane;  // bit a = on a mirror plane normal to axis a
+  double volume = 0.0;
+  int n() const { return static_cast<int>(nodes.size()); }
+};
+
 // Components each node holds at zero in a mirror case.
-std::vector<std::uint8_t> fixed_components(const std::vector<std::uint8_t>& on_plane, const MirrorCase& mc) {
-  std::vector<std::uint8_t> fixed(on_plane.size(), 0);
-  for (std::size_t i = 0; i < on_plane.size(); ++i)
+std::vector<std::uint8_t> fixed_components(const Octant& oct, const MirrorCase& mc) {
+  std::vector<std::uint8_t> fixed(oct.on_plane.size(), 0);
+  for (std::size_t i = 0; i < oct.on_plane.size(); ++i)
     for (int a = 0; a < 3; ++a)
-      if (on_plane[i] & (1 << a)) fixed[i] |= mc.mask[a];
+      if (oct.on_plane[i] & (1 << a)) fixed[i] |= mc.mask[a];
   return fixed;
 }
 
-// The octant's two mirror cases by conjugate gradients: one block assembly, each case's copy
-// constrained by its mirror conditions, the two-level preconditioner on the P1 space of the octant
-// (same conditions), all right-hand sides of a case in one block solve.
-void homogenize_cubic_cell_iteratively(const TetMesh& mesh, const TetHomogenizationOptions& opt,
-                                       std::vector<Vec3>&& nodes, std::vector<std::array<int, 10>>&& elem,
-                                       std::vector<int>&& octant_tets, const std::vector<std::uint8_t>& on_plane,
-                                       const Vec3& centre, const Vec3& hi, double octant_volume,
-                                       TetHomogenizationResult& result, CubicCellFields* fields) {
-  const auto t0 = Clock::now();
-  const int n_nodes = static_cast<int>(nodes.size());
-  const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
-  const double lambda = c(0, 1), mu = c(3, 3);
-  BlockLower k(elem, n_nodes, /*pin_first=*/false);
-  Block6 load = Block6::Zero(3 * n_nodes, 6);
+// The two cases' results: C^H(:, strain) · |Y_octant| before the volume division, and with fields
+// the fluctuations χ (3·nodes × 4: ε_xx, ε_yy, ε_zz, γ_yz), zero on the fixed components.
+struct OctantSolution {
+  Eigen::Matrix<double, 6, 1> column[2];
+  Eigen::MatrixXd chi;
+  double solid_volume = 0.0;
+};
+
+// The element loop of both solvers: the load F (3·nodes × 6, eq. 5.5's right-hand sides) and
+// add(element, its P2 matrices) per element; returns the solid volume.
+template <class Add>
+double assemble_octant(const TetMesh& mesh, const Octant& oct, const Matrix6d& c, Eigen::MatrixXd& load, Add&& add) {
+  load = Eigen::MatrixXd::Zero(3 * oct.n(), 6);
   double solid_volume = 0.0;
   P2Element pe;
-  for (std::size_t t = 0; t < elem.size(); ++t) {
-    const auto& v = mesh.tets[octant_tets[t]];
+  for (std::size_t t = 0; t < oct.elem.size(); ++t) {
+    const auto& v = mesh.tets[oct.tets[t]];
     p2_element({mesh.nodes[v[0]], mesh.nodes[v[1]], mesh.nodes[v[2]], mesh.nodes[v[3]]}, c, pe);
-    if (!(pe.volume > 1e-14 * octant_volume))
-      throw InputError("tet mesh has a degenerate tetrahedron (" + std::to_string(octant_tets[t]) + ")");
+    if (!(pe.volume > 1e-14 * oct.volume))
+      throw InputError("tet mesh has a degenerate tetrahedron (" + std::to_string(oct.tets[t]) + ")");
     solid_volume += pe.volume;
-    const auto& e = elem[t];
-    for (int p = 0; p < 10; ++p) {
-      load.middleRows<3>(3 * e[p]) += pe.strain_load.middleRows<3>(3 * p);
+    const auto& e = oct.elem[t];
+    for (int p = 0; p < 10; ++p) load.middleRows<3>(3 * e[p]) += pe.strain_load.middleRows<3>(3 * p);
+    add(e, pe);
+  }
+  return solid_volume;
+}
+
+// Two direct factorizations (one per case) on two threads.
+OctantSolution solve_direct(const TetMesh& mesh, const Octant& oct, const Matrix6d& c, bool fields,
+                            TetHomogenizationResult& result) {
+  const auto t0 = Clock::now();
+  const int n_nodes = oct.n();
+  OctantSolution sol;
+  Eigen::MatrixXd load;
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(oct.elem.size() * 465);
+  sol.solid_volume = assemble_octant(mesh, oct, c, load, [&](const std::array<int, 10>& e, const P2Element& pe) {
+    for (int p = 0; p < 10; ++p)
+      for (int q = 0; q < 10; ++q)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) {
+            const int r = 3 * e[p] + i, s = 3 * e[q] + j;
+            if (r >= s) triplets.emplace_back(r, s, pe.stiffness(3 * p + i, 3 * q + j));
+          }
+  });
+  // Sum the duplicates once; the two cases then select their rows from the assembled matrix.
+  SparseMatrix k_full(3 * n_nodes, 3 * n_nodes);
+  k_full.setFromTriplets(triplets.begin(), triplets.end());
+  std::vector<Eigen::Triplet<double>>().swap(triplets);
+  result.seconds_setup = seconds_since(t0);
+
+  struct CaseResult {
+    Eigen::MatrixXd chi;  // 3·nodes × strains (fields only)
+    int dofs = 0;
+    double seconds_factor = 0.0, seconds_solve = 0.0;
+  };
+  const auto solve_case = [&](int ci) {
+    const MirrorCase& mc = kCases[ci];
+    CaseResult out;
+    const std::vector<std::uint8_t> fixed = fixed_components(oct, mc);
+    std::vector<int> free_of(3 * n_nodes, -1);
+    int n_free = 0;
+    for (int i = 0; i < n_nodes; ++i)
+      for (int k = 0; k < 3; ++k)
+        if (!(fixed[i] & (1 << k))) free_of[3 * i + k] = n_free++;
+    std::vector<Eigen::Triplet<double>> reduced;
+    reduced.reserve(k_full.nonZeros());
+    for (int col = 0; col < k_full.outerSize(); ++col) {
+      const int s = free_of[col];
+      if (s < 0) continue;
+      for (SparseMatrix::InnerIterator it(k_full, col); it; ++it) {
+        const int r = free_of[it.row()];
+        if (r >= 0) reduced.emplace_back(std::max(r, s), std::min(r, s), it.value());
+      }
+    }
+    SparseMatrix k(n_free, n_free);
+    k.setFromTriplets(reduced.begin(), reduced.end());
+    Eigen::MatrixXd f(n_free, 6);
+    for (int d = 0; d < 3 * n_nodes; ++d)
+      if (free_of[d] >= 0) f.row(free_of[d]) = load.row(d);
+    const auto t1 = Clock::now();
+    SparseCholesky solver;
+    try {
+      solver.factor(k);
+    } catch (const InternalError&) {
+      throw InputError("the material does not form one connected periodic solid (singular stiffness)");
+    }
+    out.seconds_factor = seconds_since(t1);
+    const auto t2 = Clock::now();
+    const Eigen::VectorXd chi = solver.solve(Eigen::VectorXd(f.col(mc.strain)));
+    if (fields) {
+      const std::vector<int> strains = case_strains(mc, true);
+      out.chi = Eigen::MatrixXd::Zero(3 * n_nodes, strains.size());
+      for (size_t k = 0; k < strains.size(); ++k) {
+        const Eigen::VectorXd x = k == 0 ? chi : solver.solve(Eigen::VectorXd(f.col(strains[k])));
+        for (int d = 0; d < 3 * n_nodes; ++d)
+          if (free_of[d] >= 0) out.chi(d, k) = x[free_of[d]];
+      }
+    }
+    out.seconds_solve = seconds_since(t2);
+    // Average stress for the unit strain: (|Y_s| C e − Fᵀ χ) (eq. 5.7 with K χ = F).
+    sol.column[ci] = sol.solid_volume * c.col(mc.strain) - f.transpose() * chi;
+    out.dofs = n_free;
+    return out;
+  };
+  // The two cases factor on two threads, each with a single-threaded BLAS (measured: 2× faster
+  // than two-threaded BLAS in each on 2 cores).
+  const ScopedBlasThreads blas_threads(1);
+  CaseResult shear;
+  std::exception_ptr shear_error;
+  std::thread shear_thread([&] {
+    try {
+      shear = solve_case(1);
+    } catch (...) {
+      shear_error = std::current_exception();
+    }
+  });
+  CaseResult axial;
+  try {
+    axial = solve_case(0);
+  } catch (...) {
+    shear_thread.join();
+    throw;
+  }
+  shear_thread.join();
+  if (shear_error) std::rethrow_exception(shear_error);
+  result.dofs = std::max(axial.dofs, shear.dofs);
+  result.seconds_factor = std::max(axial.seconds_factor, shear.seconds_factor);
+  result.seconds_solve = std::max(axial.seconds_solve, shear.seconds_solve);
+  if (fields) {
+    sol.chi.resize(3 * n_nodes, 4);
+    sol.chi << axial.chi, shear.chi;
+  }
+  return sol;
+}
+
+// The two cases by conjugate gradients: one block assembly, each case's copy constrained by its
+// mirror conditions, the two-level preconditioner on the P1 space of the octant (same
+// conditions), all right-hand sides of a case in one block solve.
+OctantSolution solve_iterative(const TetMesh& mesh, const Octant& oct, const Matrix6d& c, bool fields,
+                               const TetHomogenizationOptions& opt, TetHomogenizationResult& result) {
+  const auto t0 = Clock::now();
+  const int n_nodes = oct.n();
+  const double lambda = c(0, 1), mu = c(3, 3);
+  OctantSolution sol;
+  Eigen::MatrixXd load;
+  BlockLower k(oct.elem, n_nodes, /*pin_first=*/false);
+  sol.solid_volume = assemble_octant(mesh, oct, c, load, [&](const std::array<int, 10>& e, const P2Element& pe) {
+    for (int p = 0; p < 10; ++p)
       for (int q = 0; q < 10; ++q)
         if (e[p] >= e[q]) k.add(e[p], e[q], pe.stiffness.block<3, 3>(3 * p, 3 * q));
-    }
-  }
+  });
   result.seconds_setup = seconds_since(t0);
 
   // The coarse solves are small triangular products: a second BLAS thread would spin (sched_yield)
   // against the two threads of the fine products.
   const ScopedBlasThreads blas_threads(1);
-  Eigen::MatrixXd chi_all(3 * n_nodes, 4);
-  Eigen::Matrix<double, 6, 1> column[2];
+  if (fields) sol.chi.resize(3 * n_nodes, 4);
   for (int ci = 0; ci < 2; ++ci) {
     const MirrorCase& mc = kCases[ci];
     const auto t1 = Clock::now();
-    const std::vector<std::uint8_t> fixed = fixed_components(on_plane, mc);
+    const std::vector<std::uint8_t> fixed = fixed_components(oct, mc);
     BlockLower kc = k;
     kc.constrain(fixed);
-    TwoLevel preconditioner(kc, build_coarse_space(mesh, octant_tets, elem, n_nodes, lambda, mu, false, fixed));
+    TwoLevel preconditioner(kc, build_coarse_space(mesh, oct.tets, oct.elem, n_nodes, lambda, mu, false, fixed));
     result.seconds_factor += seconds_since(t1);
     const auto t2 = Clock::now();
-    // The normal-strain case's mirror conditions hold for ε_yy and ε_zz too: with fields, all three.
-    const std::vector<int> strains = mc.strain == 0 && fields ? std::vector<int>{0, 1, 2} : std::vector<int>{mc.strain};
+    const std::vector<int> strains = case_strains(mc, fields);
     Block6 f = Block6::Zero(3 * n_nodes, 6);
     for (int s : strains) f.col(s) = load.col(s);
+    int n_fixed = 0;
     for (int i = 0; i < n_nodes; ++i)
       for (int a = 0; a < 3; ++a)
-        if (fixed[i] >> a & 1) f.row(3 * i + a).setZero();
+        if (fixed[i] >> a & 1) {
+          f.row(3 * i + a).setZero();
+          ++n_fixed;
+        }
     Block6 x;
-    result.iterations = std::max(result.iterations, solve_cg(kc, preconditioner, f, x, opt.iterative_tolerance,
-                                                             opt.max_iterations));
+    result.iterations =
+        std::max(result.iterations, solve_cg(kc, preconditioner, f, x, opt.iterative_tolerance, opt.max_iterations));
     result.seconds_solve += seconds_since(t2);
     // Average stress for the unit strain: (|Y_s| C e − Fᵀ χ) (eq. 5.7 with K χ = F); χ is zero on
     // the fixed components, so the unmasked load gives the same product.
-    column[ci] = solid_volume * c.col(mc.strain) - load.transpose() * x.col(mc.strain);
-    for (std::size_t j = 0; j < strains.size(); ++j) chi_all.col(ci == 0 ? j : 3) = x.col(strains[j]);
-    int n_fixed = 0;
-    for (std::uint8_t m : fixed) n_fixed += (m & 1) + (m >> 1 & 1) + (m >> 2 & 1);
+    sol.column[ci] = sol.solid_volume * c.col(mc.strain) - load.transpose() * x.col(mc.strain);
+    if (fields)
+      for (std::size_t j = 0; j < strains.size(); ++j) sol.chi.col(ci == 0 ? j : 3) = x.col(strains[j]);
     result.dofs = std::max(result.dofs, 3 * n_nodes - n_fixed);
   }
-  const double c11 = column[0][0] / octant_volume;
-  const double c12 = 0.5 * (column[0][1] + column[0][2]) / octant_volume;
-  const double c44 = column[1][3] / octant_volume;
-  Matrix6d ch = Matrix6d::Zero();
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) ch(i, j) = c12;
-    ch(i, i) = c11;
-    ch(i + 3, i + 3) = c44;
-  }
-  result.stiffness = ch;
   result.iterative = true;
-  result.volume_fraction = solid_volume / octant_volume;
-  result.tets = static_cast<int>(mesh.tets.size());
-  result.nodes = n_nodes;
-  if (fields) {
-    fields->nodes = std::move(nodes);
-    fields->elements = std::move(elem);
-    fields->mesh_tets = std::move(octant_tets);
-    fields->centre = centre;
-    fields->cell_max = hi;
-    fields->octant_volume = octant_volume;
-    fields->chi = std::move(chi_all);
-    fields->base_stiffness = c;
-  }
+  return sol;
 }
 
 }  // namespace
@@ -165,9 +276,11 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
   }
 
   // The octant's tets and their quadratic nodes.
-  std::vector<std::array<int, 10>> elem;
-  std::vector<int> octant_tets;
-  std::vector<Vec3> nodes;
+  Octant oct;
+  oct.volume = half * half * half;
+  auto& elem = oct.elem;
+  auto& octant_tets = oct.tets;
+  auto& nodes = oct.nodes;
   std::vector<int> corner(mesh.nodes.size(), -1);
   std::unordered_map<std::uint64_t, int> edge_node;
   for (int t = 0; t < static_cast<int>(mesh.tets.size()); ++t) {
@@ -192,135 +305,27 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
     octant_tets.push_back(t);
   }
   if (elem.empty()) throw InputError("tet mesh has no material in the octant above its centre");
-  const int n_nodes = static_cast<int>(nodes.size());
+  const int n_nodes = oct.n();
   // Planes each node lies on: bit a = a mirror plane normal to axis a (centre or cell face).
-  std::vector<std::uint8_t> on_plane(n_nodes, 0);
+  auto& on_plane = oct.on_plane;
+  on_plane.assign(n_nodes, 0);
   for (int i = 0; i < n_nodes; ++i)
     for (int a = 0; a < 3; ++a)
       if (std::abs(nodes[i][a] - centre[a]) <= tol || std::abs(nodes[i][a] - hi[a]) <= tol) on_plane[i] |= 1 << a;
 
   // Direct factorizations up to direct_max_dofs, then the two-level conjugate gradients of
   // p2_block_solver.h (the same switch as homogenize_tets).
-  const bool iterative = opt.solver == TetSolver::kIterative ||
-                         (opt.solver == TetSolver::kAuto && 3 * n_nodes > opt.direct_max_dofs);
-  if (iterative) {
-    const double seconds_octant = seconds_since(t0);
-    homogenize_cubic_cell_iteratively(mesh, opt, std::move(nodes), std::move(elem), std::move(octant_tets), on_plane,
-                                      centre, hi, half * half * half, result, fields);
-    result.seconds_setup += seconds_octant;
-    return result;
-  }
-
-  // Assembly of the octant (all 3 components of every node).
   const Matrix6d c = isotropic_stiffness(opt.youngs_modulus_mpa, opt.poisson_ratio);
-  const double octant_volume = half * half * half;
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(elem.size() * 465);
-  Eigen::MatrixXd load = Eigen::MatrixXd::Zero(3 * n_nodes, 6);
-  double solid_volume = 0.0;
-  P2Element pe;
-  for (size_t t = 0; t < elem.size(); ++t) {
-    const auto& v = mesh.tets[octant_tets[t]];
-    p2_element({mesh.nodes[v[0]], mesh.nodes[v[1]], mesh.nodes[v[2]], mesh.nodes[v[3]]}, c, pe);
-    if (!(pe.volume > 1e-14 * octant_volume))
-      throw InputError("tet mesh has a degenerate tetrahedron (" + std::to_string(octant_tets[t]) + ")");
-    solid_volume += pe.volume;
-    const auto& e = elem[t];
-    for (int p = 0; p < 10; ++p) {
-      load.middleRows<3>(3 * e[p]) += pe.strain_load.middleRows<3>(3 * p);
-      for (int q = 0; q < 10; ++q)
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) {
-            const int r = 3 * e[p] + i, s = 3 * e[q] + j;
-            if (r >= s) triplets.emplace_back(r, s, pe.stiffness(3 * p + i, 3 * q + j));
-          }
-    }
-  }
-  // Sum the duplicates once; the two cases then select their rows from the assembled matrix.
-  SparseMatrix k_full(3 * n_nodes, 3 * n_nodes);
-  k_full.setFromTriplets(triplets.begin(), triplets.end());
-  std::vector<Eigen::Triplet<double>>().swap(triplets);
-  result.seconds_setup = seconds_since(t0);
+  const bool iterative = opt.solver == TetSolver::kIterative ||
+                         (opt.solver == TetSolver::kAuto && 3 * oct.n() > opt.direct_max_dofs);
+  const double seconds_octant = seconds_since(t0);
+  OctantSolution sol = iterative ? solve_iterative(mesh, oct, c, fields != nullptr, opt, result)
+                                 : solve_direct(mesh, oct, c, fields != nullptr, result);
+  result.seconds_setup += seconds_octant;
 
-  // Mirror conditions (see the header): bit k of mask[a] = component k vanishes on planes ⟂ a.
-  const MirrorCase* cases = kCases;
-  const auto solve_case = [&](const MirrorCase& mc) {
-    CaseResult out;
-    std::vector<int> free_of(3 * n_nodes, -1);
-    int n_free = 0;
-    for (int i = 0; i < n_nodes; ++i) {
-      int fixed = 0;
-      for (int a = 0; a < 3; ++a)
-        if (on_plane[i] & (1 << a)) fixed |= mc.mask[a];
-      for (int k = 0; k < 3; ++k)
-        if (!(fixed & (1 << k))) free_of[3 * i + k] = n_free++;
-    }
-    std::vector<Eigen::Triplet<double>> reduced;
-    reduced.reserve(k_full.nonZeros());
-    for (int col = 0; col < k_full.outerSize(); ++col) {
-      const int s = free_of[col];
-      if (s < 0) continue;
-      for (SparseMatrix::InnerIterator it(k_full, col); it; ++it) {
-        const int r = free_of[it.row()];
-        if (r >= 0) reduced.emplace_back(std::max(r, s), std::min(r, s), it.value());
-      }
-    }
-    SparseMatrix k(n_free, n_free);
-    k.setFromTriplets(reduced.begin(), reduced.end());
-    Eigen::MatrixXd f(n_free, 6);
-    for (int d = 0; d < 3 * n_nodes; ++d)
-      if (free_of[d] >= 0) f.row(free_of[d]) = load.row(d);
-    const auto t1 = Clock::now();
-    SparseCholesky solver;
-    try {
-      solver.factor(k);
-    } catch (const InternalError&) {
-      throw InputError("the material does not form one connected periodic solid (singular stiffness)");
-    }
-    out.seconds_factor = seconds_since(t1);
-    const auto t2 = Clock::now();
-    const Eigen::VectorXd chi = solver.solve(Eigen::VectorXd(f.col(mc.strain)));
-    if (fields) {
-      // The normal-strain case's mirror conditions hold for ε_yy and ε_zz too: solve those as well.
-      const std::vector<int> strains = mc.strain == 0 ? std::vector<int>{0, 1, 2} : std::vector<int>{mc.strain};
-      out.chi = Eigen::MatrixXd::Zero(3 * n_nodes, strains.size());
-      for (size_t k = 0; k < strains.size(); ++k) {
-        const Eigen::VectorXd x = k == 0 ? chi : solver.solve(Eigen::VectorXd(f.col(strains[k])));
-        for (int d = 0; d < 3 * n_nodes; ++d)
-          if (free_of[d] >= 0) out.chi(d, k) = x[free_of[d]];
-      }
-    }
-    out.seconds_solve = seconds_since(t2);
-    // Average stress for the unit strain: (|Y_s| C e − Fᵀ χ) (eq. 5.7 with K χ = F).
-    out.column = solid_volume * c.col(mc.strain) - f.transpose() * chi;
-    out.dofs = n_free;
-    return out;
-  };
-  // The two cases factor on two threads, each with a single-threaded BLAS (measured: 2× faster
-  // than two-threaded BLAS in each on 2 cores).
-  const ScopedBlasThreads blas_threads(1);
-  CaseResult shear;
-  std::exception_ptr shear_error;
-  std::thread shear_thread([&] {
-    try {
-      shear = solve_case(cases[1]);
-    } catch (...) {
-      shear_error = std::current_exception();
-    }
-  });
-  CaseResult axial;
-  try {
-    axial = solve_case(cases[0]);
-  } catch (...) {
-    shear_thread.join();
-    throw;
-  }
-  shear_thread.join();
-  if (shear_error) std::rethrow_exception(shear_error);
-
-  const double c11 = axial.column[0] / octant_volume;
-  const double c12 = 0.5 * (axial.column[1] + axial.column[2]) / octant_volume;
-  const double c44 = shear.column[3] / octant_volume;
+  const double c11 = sol.column[0][0] / oct.volume;
+  const double c12 = 0.5 * (sol.column[0][1] + sol.column[0][2]) / oct.volume;
+  const double c44 = sol.column[1][3] / oct.volume;
   Matrix6d ch = Matrix6d::Zero();
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) ch(i, j) = c12;
@@ -328,21 +333,17 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
     ch(i + 3, i + 3) = c44;
   }
   result.stiffness = ch;
-  result.volume_fraction = solid_volume / octant_volume;
+  result.volume_fraction = sol.solid_volume / oct.volume;
   result.tets = static_cast<int>(mesh.tets.size());
-  result.nodes = n_nodes;
-  result.dofs = std::max(axial.dofs, shear.dofs);
-  result.seconds_factor = std::max(axial.seconds_factor, shear.seconds_factor);
-  result.seconds_solve = std::max(axial.seconds_solve, shear.seconds_solve);
+  result.nodes = oct.n();
   if (fields) {
-    fields->nodes = std::move(nodes);
-    fields->elements = std::move(elem);
-    fields->mesh_tets = std::move(octant_tets);
+    fields->nodes = std::move(oct.nodes);
+    fields->elements = std::move(oct.elem);
+    fields->mesh_tets = std::move(oct.tets);
     fields->centre = centre;
     fields->cell_max = hi;
-    fields->octant_volume = octant_volume;
-    fields->chi.resize(3 * n_nodes, 4);
-    fields->chi << axial.chi, shear.chi;
+    fields->octant_volume = oct.volume;
+    fields->chi = std::move(sol.chi);
     fields->base_stiffness = c;
   }
   return result;
