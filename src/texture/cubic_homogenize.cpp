@@ -210,9 +210,6 @@ OctantSolution solve_iterative(const TetMesh& mesh, const Octant& oct, const Mat
   });
   result.seconds_setup = seconds_since(t0);
 
-  // The coarse solves are small triangular products: a second BLAS thread would spin (sched_yield)
-  // against the two threads of the fine products.
-  const ScopedBlasThreads blas_threads(1);
   if (fields) sol.chi.resize(3 * n_nodes, 4);
   for (int ci = 0; ci < 2; ++ci) {
     const MirrorCase& mc = kCases[ci];

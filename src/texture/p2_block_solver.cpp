@@ -252,6 +252,9 @@ void TwoLevel::apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>&
 }
 
 int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations) {
+  // The coarse solves are small triangular products: a second BLAS thread would spin
+  // (sched_yield) against the two threads of the fine products.
+  const ScopedBlasThreads blas_threads(1);
   const Eigen::Index n = f.rows();
   x = Block6::Zero(n, 6);
   // z starts at zero: an inactive column of z keeps a finite value, which the zero steps of x

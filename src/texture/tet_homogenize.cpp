@@ -249,9 +249,6 @@ TetHomogenizationResult homogenize_tets(const TetMesh& mesh, const TetHomogeniza
     // Only the part of the coarse factorization that did not overlap the fine assembly.
     result.seconds_factor = seconds_since(t1);
     const auto t2 = Clock::now();
-    // The coarse solves are small triangular products: a second BLAS thread would spin against
-    // the two threads of the fine products.
-    const ScopedBlasThreads blas_threads(1);
     result.iterations = solve_cg(k, preconditioner, load, chi, opt.iterative_tolerance, opt.max_iterations);
     result.seconds_solve = seconds_since(t2);
   }
