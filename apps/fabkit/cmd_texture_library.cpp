@@ -151,6 +151,9 @@ void add_texture_library_commands(CLI::App& texture, const GlobalOptions& global
   build->add_option("--variants", b->options.coarse.variants, "Coarse-sweep variants per topology")->capture_default_str();
   build->add_option("--fine-variants", b->options.fine.variants, "Fine-sweep variants per topology")
       ->capture_default_str();
+  build->add_option("--extreme-variants", b->options.extreme_variants,
+                    "Fine-sweep variants per topology with every bar thick, and as many with every bar at --d-min (0: off)")
+      ->capture_default_str();
   build->add_option("--sweep-resolution", b->options.coarse.resolution, "Mesher resolution of the coarse sweep")
       ->capture_default_str();
   build->add_option("--fine-resolution", b->options.fine.resolution, "Mesher resolution of the fine sweep")

@@ -136,6 +136,12 @@ void LibraryOptions::validate() const {
   };
   check_grid(coarse, "coarse sweep");
   check_grid(fine, "fine sweep");
+  if (extreme_variants < 0) throw InputError("--extreme-variants must be >= 0");
+  if (extreme_variants > 0) {
+    if (thick_mm.empty()) throw InputError("the thick-bar sweep needs at least one thickness");
+    for (double v : thick_mm)
+      if (!(v >= material.d_min_mm)) throw InputError("the thick-bar sweep's thicknesses must be >= --d-min");
+  }
   if (!(material.youngs_modulus_mpa > 0)) throw InputError("--base-E must be > 0");
   if (!(material.poisson_ratio > -1 && material.poisson_ratio < 0.5)) throw InputError("--base-nu must lie in (-1, 0.5)");
   if (!(material.cell_size_mm > 0)) throw InputError("--cell-size must be > 0");
@@ -153,21 +159,24 @@ void LibraryOptions::validate() const {
 }
 
 Json LibraryOptions::to_json() const {
-  return {{"material", material.to_json()},
-          {"topologies", topologies},
-          {"coarse", coarse.to_json()},
-          {"fine", fine.to_json()},
-          {"isotropy", {isotropy_min, isotropy_max}},
-          {"family", family},
-          {"max_topologies", max_topologies},
-          {"cover_fraction", cover_fraction},
-          {"grid", {grid_log_e, grid_nu}},
-          {"seeds_per_target", seeds_per_target},
-          {"fit_max_iterations", fit_max_iterations},
-          {"fit_max_resolution", fit_max_resolution},
-          {"tolerance", tolerance},
-          {"anisotropy_tolerance", anisotropy_tolerance},
-          {"resolution", resolution}};
+  Json j = {{"material", material.to_json()},
+            {"topologies", topologies},
+            {"coarse", coarse.to_json()},
+            {"fine", fine.to_json()},
+            {"isotropy", {isotropy_min, isotropy_max}},
+            {"family", family},
+            {"max_topologies", max_topologies},
+            {"cover_fraction", cover_fraction},
+            {"grid", {grid_log_e, grid_nu}},
+            {"seeds_per_target", seeds_per_target},
+            {"fit_max_iterations", fit_max_iterations},
+            {"fit_max_resolution", fit_max_resolution},
+            {"tolerance", tolerance},
+            {"anisotropy_tolerance", anisotropy_tolerance},
+            {"resolution", resolution}};
+  // Absent when off, so a library built before these sweeps existed keeps its fingerprints.
+  if (extreme_variants > 0) j["extremes"] = {{"variants", extreme_variants}, {"thick_mm", thick_mm}};
+  return j;
 }
 
 Json LibraryEntry::to_json() const {
@@ -343,8 +352,15 @@ LibraryBuildResult build_library(const std::string& work_dir, const LibraryOptio
   ShardedStage fine;
   fine.name = "fine";
   fine.tasks = static_cast<int>(fam.size());
-  fine.fingerprint = text_fingerprint(coarse.fingerprint + Json({{"grid", o.fine.to_json()}, {"family", family}}).dump());
-  fine.run = [&](int i) { return sweep_topology(en.topologies[fam[i] - 1], o.fine, o.material).to_json(); };
+  Json fine_key = {{"grid", o.fine.to_json()}, {"family", family}};
+  std::vector<SweepGrid> fine_grids{o.fine};
+  if (o.extreme_variants > 0) {
+    fine_grids.push_back(with_thicknesses(o.fine, o.thick_mm, o.extreme_variants));
+    fine_grids.push_back(with_thicknesses(o.fine, {o.material.d_min_mm}, o.extreme_variants));
+    fine_key["extremes"] = {fine_grids[1].to_json(), fine_grids[2].to_json()};
+  }
+  fine.fingerprint = text_fingerprint(coarse.fingerprint + fine_key.dump());
+  fine.run = [&](int i) { return sweep_topology(en.topologies[fam[i] - 1], fine_grids, o.material).to_json(); };
   const auto fine_results = run_stage(fine);
   if (!fine_results) {
     result.pending = fine.name;

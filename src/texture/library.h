@@ -5,8 +5,9 @@
 //   3. family choice   per interface family (§5.3 "Tileability"), the union of its topologies'
 //                      coverages (coverage.h); the family covering the largest area is chosen
 //                      (the thesis picked it by hand from the same estimates);
-//   4. covering set    a finer sweep of that family's topologies, then the greedy minimal set of
-//                      topologies covering cover_fraction of the family's region;
+//   4. covering set    a finer sweep of that family's topologies (plus points with every bar
+//                      thick or every bar at d_min, the ends of the E range), then the greedy
+//                      minimal set of topologies covering cover_fraction of the family's region;
 //   5. lookup map      the covering topologies fitted (fit.h, eqs. 5.8–5.10) to a grid of isotropic
 //                      targets evenly spaced in (log E, ν) inside the covered region, each seeded
 //                      from the nearest nearly isotropic sweep points; then frontier rounds fit
@@ -36,6 +37,13 @@ struct LibraryOptions {
   std::vector<int> topologies;  //!< ids of the topologies to sweep; empty: every enumerated one
   SweepGrid coarse{{0.2, 0.35, 0.5, 0.65, 0.8}, {0.3, 0.7}, 6, 400, 16};  //!< step 1 (thesis values)
   SweepGrid fine{{0.15, 0.25, 0.35, 0.45, 0.55, 0.65, 0.75, 0.85}, {0.3, 0.4, 0.5, 0.6, 0.7, 0.85, 1.0}, 24, 400, 16};
+  //! Step 4, the ends of the range: per topology, up to `extreme_variants` more fine-grid points
+  //! with every bar thick (each node orbit's thickness from `thick_mm`) and as many with every bar
+  //! at d_min. The fine grid draws each orbit's thickness on its own, so it seldom makes all bars
+  //! thick or all thin at once, and those are the family's stiffest and softest patterns (thicker
+  //! bars reach E ≈ 100 MPa at A ≈ 1 where 1 mm bars stop at 30 MPa). 0: off.
+  int extreme_variants = 8;
+  std::vector<double> thick_mm = {1.4, 2.0, 2.5};
   double isotropy_min = 0.8, isotropy_max = 1.2;  //!< step 2 (thesis)
   int family = -1;                                 //!< step 3: a family id to force; −1: largest coverage
   int max_topologies = 6;                          //!< step 4 (the thesis kept 6)

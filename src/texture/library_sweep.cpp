@@ -158,4 +158,27 @@ TopologySweep sweep_topology(const EnumeratedTopology& topology, const SweepGrid
   return sweep;
 }
 
+SweepGrid with_thicknesses(const SweepGrid& grid, std::vector<double> thicknesses_mm, int variants) {
+  SweepGrid g = grid;
+  g.thicknesses_mm = std::move(thicknesses_mm);
+  g.variants = variants;
+  return g;
+}
+
+TopologySweep sweep_topology(const EnumeratedTopology& topology, const std::vector<SweepGrid>& grids,
+                             const SweepMaterial& material) {
+  TopologySweep all;
+  all.topology = topology.id;
+  for (const SweepGrid& g : grids) {
+    const TopologySweep s = sweep_topology(topology, g, material);
+    all.grid_points += s.grid_points;
+    all.tried += s.tried;
+    all.inadmissible += s.inadmissible;
+    all.failed += s.failed;
+    all.seconds += s.seconds;
+    all.points.insert(all.points.end(), s.points.begin(), s.points.end());
+  }
+  return all;
+}
+
 }  // namespace fabkit::texture

@@ -68,4 +68,12 @@ std::vector<Pattern> sweep_variants(const Pattern& base, const SweepGrid& grid, 
 TopologySweep sweep_topology(const EnumeratedTopology& topology, const SweepGrid& grid,
                              const SweepMaterial& material);
 
+//! `grid` with every node orbit's thickness drawn from `thicknesses_mm` instead, and `variants`
+//! points kept.
+SweepGrid with_thicknesses(const SweepGrid& grid, std::vector<double> thicknesses_mm, int variants);
+
+//! Sweeps one topology on each grid in turn: the points in grid order, counts and seconds summed.
+TopologySweep sweep_topology(const EnumeratedTopology& topology, const std::vector<SweepGrid>& grids,
+                             const SweepMaterial& material);
+
 }  // namespace fabkit::texture

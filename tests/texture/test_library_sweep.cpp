@@ -1,6 +1,8 @@
 // The geometry sweeps of thesis §5.3 steps 1 and 4 (texture/library_sweep.h): variants lie on
 // the grid, are admissible and distinct, the same on every call, and the whole grid is visited
-// when it is small; homogenized points respect the Voigt bound E ≤ φ E_b.
+// when it is small; homogenized points respect the Voigt bound E ≤ φ E_b; the thick- and
+// thin-bar grids of the fine sweep give stiffer and softer solids than each other (more
+// material in the same cell never softens it).
 #include "texture/library_sweep.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +11,7 @@
 #include <set>
 
 #include "texture/admissible.h"
+#include "texture/pattern_gradient.h"
 
 namespace fabkit::texture {
 namespace {
@@ -92,6 +95,47 @@ TEST(LibrarySweep, PointsRespectTheVoigtBound) {
   ASSERT_EQ(back.points.size(), s.points.size());
   EXPECT_EQ(back.points[0].parameters, s.points[0].parameters);
   EXPECT_EQ(back.points[0].E, s.points[0].E);
+}
+
+TEST(LibrarySweep, ThickAndThinGridsAddUpAndOrderTheStiffness) {
+  const EnumeratedTopology& t =
+      first_where([](const EnumeratedTopology& t) { return offset_dofs(t) >= 1 && t.printable_at_default; });
+  const SweepGrid grid{{0.35, 0.5, 0.65}, {0.5}, 1, 400, 16};
+  const SweepGrid thick = with_thicknesses(grid, {1.0, 1.4}, 1), thin = with_thicknesses(grid, {0.3}, 1);
+  EXPECT_EQ(thick.offsets, grid.offsets);
+  EXPECT_EQ(thick.resolution, grid.resolution);
+  const SweepMaterial m;
+  const TopologySweep all = sweep_topology(t, {grid, thick, thin}, m);
+  std::vector<TopologySweep> parts;
+  for (const SweepGrid& g : {grid, thick, thin}) parts.push_back(sweep_topology(t, g, m));
+  int tried = 0;
+  std::vector<std::vector<double>> params;
+  for (const TopologySweep& s : parts) {
+    ASSERT_FALSE(s.points.empty()) << s.to_json().dump();
+    tried += s.tried;
+    for (const SweepPoint& p : s.points) params.push_back(p.parameters);
+  }
+  EXPECT_EQ(all.tried, tried);
+  ASSERT_EQ(all.points.size(), params.size());
+  for (size_t k = 0; k < params.size(); ++k) EXPECT_EQ(all.points[k].parameters, params[k]);
+
+  const int offsets = offset_dofs(t);
+  PatternGradientOptions g;
+  g.resolution = grid.resolution;
+  g.derivatives = false;
+  for (const SweepPoint& p : parts[1].points) {
+    for (size_t i = offsets; i < p.parameters.size(); ++i)
+      EXPECT_TRUE(p.parameters[i] == 1.0 || p.parameters[i] == 1.4) << p.parameters[i];
+    // The same offsets with every bar at d_min: a subset of this solid, so softer in every axis.
+    std::vector<double> q = p.parameters;
+    std::fill(q.begin() + offsets, q.end(), m.d_min_mm);
+    Pattern x = topology_pattern(t, m);
+    x.set_parameters(q);
+    const PatternGradient h = pattern_gradient(x, g);
+    for (int a = 0; a < 3; ++a) EXPECT_GT(h.S(a, a), 1 / p.E) << a;
+  }
+  for (const SweepPoint& p : parts[2].points)
+    for (size_t i = offsets; i < p.parameters.size(); ++i) EXPECT_EQ(p.parameters[i], m.d_min_mm);
 }
 
 }  // namespace
