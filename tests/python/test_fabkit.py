@@ -201,7 +201,7 @@ def test_fit_and_lookup_are_what_the_cli_computes(tmp_path):
     with open(os.path.join(out, "pattern.json")) as f:
         assert look.pattern == json.load(f)
     with pytest.raises(fabkit.InfeasibleError):
-        fabkit.texture.lookup(190.0, 0.3)
+        fabkit.texture.lookup(0.01, 0.3)  # far below the softest entry
 
 
 def test_errors_raise_with_the_cli_message(tmp_path):
