@@ -7,12 +7,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <array>
 #include <cctype>
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
-#include <set>
 
 #include "apps/cli_helpers.h"
 
@@ -158,33 +156,13 @@ TEST(CliLibrarySlow, ShippedLibraryLookupsTileAndHomogenizeWithinTwoPercent) {
   // Three targets inside the shipped library's coverage (half a grid step from its softest,
   // middle and stiffest entries, towards the middle of the range), at the default automatic
   // resolution: each lookup tiles (with the printability checks) and homogenizes within 2 %.
-  // Only entries with an entry next to them on the target lattice count: an isolated one (the
-  // map's fits from it to every neighbouring target missed) is a point, not a region, and
-  // lookups half a step from the shipped library's stiffest entry (147 MPa) end 5–6 % off.
   const std::string lib = std::string(testing::source_dir()) + "/data/texture-library/library.json";
   const auto l = read_json(lib);
-  const double step_e = l["grid_step"]["log10_E"].get<double>(), step_nu = l["grid_step"]["nu"].get<double>();
-  double e0 = 1e9, n0 = 1e9;  // the lattice's corner, below every target
-  for (const auto& e : l["entries"]) {
-    e0 = std::min(e0, std::log10(e["target"]["E"].get<double>()));
-    n0 = std::min(n0, e["target"]["nu"].get<double>());
-  }
-  auto lattice = [&](const nlohmann::json& e) {
-    return std::array<long, 2>{std::lround((std::log10(e["target"]["E"].get<double>()) - e0) / step_e),
-                               std::lround((e["target"]["nu"].get<double>() - n0) / step_nu)};
-  };
-  std::set<std::array<long, 2>> cells;
-  for (const auto& e : l["entries"]) cells.insert(lattice(e));
-  std::vector<nlohmann::json> sorted;
-  for (const auto& e : l["entries"]) {
-    const auto c = lattice(e);
-    int neighbours = 0;
-    for (const auto& d : {std::array<long, 2>{1, 0}, {-1, 0}, {0, 1}, {0, -1}})
-      neighbours += static_cast<int>(cells.count({c[0] + d[0], c[1] + d[1]}));
-    if (neighbours > 0) sorted.push_back(e);
-  }
-  ASSERT_GE(sorted.size(), 3u);
+  auto entries = l["entries"];
+  ASSERT_GE(entries.size(), 3u);
+  std::vector<nlohmann::json> sorted(entries.begin(), entries.end());
   std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a["E"] < b["E"]; });
+  const double step_e = l["grid_step"]["log10_E"].get<double>(), step_nu = l["grid_step"]["nu"].get<double>();
   const std::string out = testing::temp_dir();
   int k = 0;
   for (const auto* e : {&sorted.front(), &sorted[sorted.size() / 2], &sorted.back()}) {
