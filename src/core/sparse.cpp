@@ -19,9 +19,9 @@ SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
 
-SparseCholesky::SparseCholesky(const SparseMatrix& a) : SparseCholesky() { factor(a); }
+SparseCholesky::SparseCholesky(const SparseMatrix& a, Ordering ordering) : SparseCholesky() { factor(a, ordering); }
 
-void SparseCholesky::factor(const SparseMatrix& a) {
+void SparseCholesky::factor(const SparseMatrix& a, Ordering ordering) {
   FABKIT_ASSERT(a.rows() == a.cols(), "matrix must be square");
   impl_->llt.setMode(Eigen::CholmodAuto);  // supernodal when the fill makes it worthwhile
   // LL' also in simplicial mode, so an indefinite matrix is reported instead of silently
@@ -29,7 +29,24 @@ void SparseCholesky::factor(const SparseMatrix& a) {
   impl_->llt.cholmod().final_ll = 1;
   // Nothing on stderr: an indefinite matrix is reported by the throw below.
   impl_->llt.cholmod().print = 0;
-  impl_->llt.compute(a);
+  if (ordering == Ordering::kAmd) {
+    impl_->llt.cholmod().nmethods = 1;
+    impl_->llt.cholmod().method[0].ordering = CHOLMOD_AMD;
+    impl_->llt.analyzePattern(a);
+  } else {
+    impl_->llt.cholmod().nmethods = 0;  // CHOLMOD's default strategy
+    // The fill-reducing ordering runs one at a time in the process. CHOLMOD picks METIS for most
+    // 3-D meshes, and METIS draws its random numbers from the C library's one rand() state:
+    // two orderings computed at once (the octant's two cases, parallel simulations, library
+    // workers) interleave their draws and get different, equally valid permutations, hence C^H
+    // differing in the last bits from run to run (test
+    // SparseCholesky.ConcurrentFactorizationsAreBitIdentical). Other std::rand users running at
+    // the same time (CGAL's random VSA seeding, flexmold/patches_cgal.cpp) would still interfere.
+    static std::mutex ordering_mutex;
+    const std::lock_guard<std::mutex> lock(ordering_mutex);
+    impl_->llt.analyzePattern(a);
+  }
+  if (impl_->llt.info() == Eigen::Success) impl_->llt.factorize(a);
   if (impl_->llt.info() != Eigen::Success)
     throw InternalError("sparse Cholesky failed: matrix is not positive definite");
   impl_->n = static_cast<int>(a.rows());

@@ -19,10 +19,16 @@ class SparseCholesky {
   SparseCholesky(SparseCholesky&&) noexcept;
   SparseCholesky& operator=(SparseCholesky&&) noexcept;
 
+  //! Fill-reducing ordering. kAuto: CHOLMOD's choice (AMD, then METIS where AMD fills in much;
+  //! METIS orderings run one at a time in the process, see sparse.cpp). kAmd: AMD alone, which
+  //! never waits for another thread's ordering; as fast or faster on 3-D meshes up to ~30 000
+  //! dofs (measured on the octant cell problems), slower far above that.
+  enum class Ordering { kAuto, kAmd };
+
   //! Factors the symmetric matrix A (only its lower triangle is read).
   //! Throws InternalError if A is not positive definite.
-  explicit SparseCholesky(const SparseMatrix& a);
-  void factor(const SparseMatrix& a);
+  explicit SparseCholesky(const SparseMatrix& a, Ordering ordering = Ordering::kAuto);
+  void factor(const SparseMatrix& a, Ordering ordering = Ordering::kAuto);
 
   //! x = A^-1 b for one or several right-hand sides (#rows x k).
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;

@@ -139,7 +139,10 @@ OctantSolution solve_direct(const TetMesh& mesh, const Octant& oct, const Matrix
     const auto t1 = Clock::now();
     SparseCholesky solver;
     try {
-      solver.factor(k);
+      // AMD: no wait for the other case's ordering, and on these ≤ direct_max_dofs octants as
+      // fast as CHOLMOD's METIS choice or faster (0.35 against 0.43 s per evaluation at 12 000
+      // dofs per case).
+      solver.factor(k, SparseCholesky::Ordering::kAmd);
     } catch (const InternalError&) {
       throw InputError("the material does not form one connected periodic solid (singular stiffness)");
     }

@@ -41,10 +41,8 @@ struct LibraryOptions {
   //! with every bar thick (each node orbit's thickness from `thick_mm`) and as many with every bar
   //! at d_min. The fine grid draws each orbit's thickness on its own, so it seldom makes all bars
   //! thick or all thin at once, and those are the family's stiffest and softest patterns (thicker
-  //! bars reach E ≈ 100 MPa at A ≈ 1 where 1 mm bars stop at 30 MPa). 0: off. Off by default
-  //! for now: with them a sharded build once differed from the single-process one in the last
-  //! bits of an all-thick point's C^H, so the build is not yet reproducible bit for bit.
-  int extreme_variants = 0;
+  //! bars reach E ≈ 100 MPa at A ≈ 1 where 1 mm bars stop at 30 MPa). 0: off.
+  int extreme_variants = 8;
   std::vector<double> thick_mm = {1.4, 2.0, 2.5};
   double isotropy_min = 0.8, isotropy_max = 1.2;  //!< step 2 (thesis)
   int family = -1;                                 //!< step 3: a family id to force; −1: largest coverage
