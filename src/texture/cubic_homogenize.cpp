@@ -319,6 +319,10 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
   const bool iterative = opt.solver == TetSolver::kIterative ||
                          (opt.solver == TetSolver::kAuto && 3 * oct.n() > opt.direct_max_dofs);
   const double seconds_octant = seconds_since(t0);
+  // One BLAS thread for the whole solve: the solvers run their own two threads, and an OpenBLAS
+  // worker woken once (by the coarse factorization) spins in sched_yield against them for the
+  // rest of the solve.
+  const ScopedBlasThreads blas_threads(1);
   OctantSolution sol = iterative ? solve_iterative(mesh, oct, c, fields != nullptr, opt, result)
                                  : solve_direct(mesh, oct, c, fields != nullptr, result);
   result.seconds_setup += seconds_octant;

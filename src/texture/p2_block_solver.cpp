@@ -13,41 +13,55 @@ namespace fabkit::texture {
 namespace {
 
 // y += (the stored blocks of columns [c_begin, c_end), with their transposes) x; touches only
-// the rows of blocks >= c_begin. x, y: row-major #dofs × 6.
+// the rows of blocks >= c_begin. x, y: row-major #dofs × M.
+template <int M>
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 // The product is compute-bound at SSE2 width: an AVX2/FMA clone, picked at load time, runs the
-// 6-wide inner loops in one 4-wide and one 2-wide FMA.
+// M-wide inner loops in 4- and 2-wide FMAs.
 __attribute__((target_clones("arch=haswell", "default")))
 #endif
 void multiply_range(const double* __restrict x, double* __restrict y, int c_begin, int c_end, const int* col_ptr, const int* row,
                   const double* val) {
   for (int c = c_begin; c < c_end; ++c) {
-    const double* xc = x + 18 * c;
-    double yc[18] = {};
+    const double* xc = x + 3 * M * c;
+    double yc[3 * M] = {};
     for (int k = col_ptr[c]; k < col_ptr[c + 1]; ++k) {
       const int r = row[k];
       const double* blk = &val[9 * k];  // column-major: B(a, b) = blk[3b + a]
       if (r == c) {
         for (int a = 0; a < 3; ++a)
           for (int bb = 0; bb < 3; ++bb)
-            for (int j = 0; j < 6; ++j) yc[6 * a + j] += blk[3 * bb + a] * xc[6 * bb + j];
+            for (int j = 0; j < M; ++j) yc[M * a + j] += blk[3 * bb + a] * xc[M * bb + j];
         continue;
       }
-      double* yr = y + 18 * r;
-      const double* xr = x + 18 * r;
+      double* yr = y + 3 * M * r;
+      const double* xr = x + 3 * M * r;
       for (int a = 0; a < 3; ++a)
         for (int bb = 0; bb < 3; ++bb) {
           const double v = blk[3 * bb + a];
-          for (int j = 0; j < 6; ++j) {
-            yr[6 * a + j] += v * xc[6 * bb + j];
-            yc[6 * bb + j] += v * xr[6 * a + j];
+          for (int j = 0; j < M; ++j) {
+            yr[M * a + j] += v * xc[M * bb + j];
+            yc[M * bb + j] += v * xr[M * a + j];
           }
         }
     }
-    for (int j = 0; j < 18; ++j) y[18 * c + j] += yc[j];
+    for (int j = 0; j < 3 * M; ++j) y[3 * M * c + j] += yc[j];
   }
 }
 
+using MultiplyFn = void (*)(const double*, double*, int, int, const int*, const int*, const double*);
+
+MultiplyFn multiply_kernel(Eigen::Index columns) {
+  switch (columns) {
+    case 1: return multiply_range<1>;
+    case 2: return multiply_range<2>;
+    case 3: return multiply_range<3>;
+    case 4: return multiply_range<4>;
+    case 5: return multiply_range<5>;
+    case 6: return multiply_range<6>;
+  }
+  throw InternalError("block product: 1 to 6 columns, not " + std::to_string(columns));
+}
 
 }  // namespace
 
@@ -130,19 +144,21 @@ SparseMatrix BlockLower::to_sparse() const {
 // Both threads stream half of the stored blocks each (split by block count). The symmetric
 // scatter y_c += B_rcᵀ x_r crosses the split, so the second thread accumulates into its own
 // buffer, added at the end.
-void BlockLower::multiply(const Block6& x, Block6& y) const {
+void BlockLower::multiply(const double* x, double* y, int columns) const {
+  const MultiplyFn kernel = multiply_kernel(columns);
   const int split = static_cast<int>(
       std::lower_bound(col_ptr_.begin(), col_ptr_.end(), col_ptr_.back() / 2) - col_ptr_.begin());
   const int mid = std::clamp(split, 0, n_);
-  if (spare_.rows() != x.rows()) spare_.resize(x.rows(), 6);
+  const std::size_t rows = 3 * static_cast<std::size_t>(n_) * columns, head = 3 * static_cast<std::size_t>(mid) * columns;
+  if (spare_.size() < rows) spare_.resize(rows);
   std::thread other([&] {
-    spare_.bottomRows(3 * (n_ - mid)).setZero();
-    multiply_range(x.data(), spare_.data(), mid, n_, col_ptr_.data(), row_.data(), val_.data());
+    std::fill(spare_.begin() + head, spare_.begin() + rows, 0.0);
+    kernel(x, spare_.data(), mid, n_, col_ptr_.data(), row_.data(), val_.data());
   });
-  y.setZero(x.rows(), 6);
-  multiply_range(x.data(), y.data(), 0, mid, col_ptr_.data(), row_.data(), val_.data());
+  std::fill(y, y + rows, 0.0);
+  kernel(x, y, 0, mid, col_ptr_.data(), row_.data(), val_.data());
   other.join();
-  y.bottomRows(3 * (n_ - mid)) += spare_.bottomRows(3 * (n_ - mid));
+  for (std::size_t i = head; i < rows; ++i) y[i] += spare_[i];
 }
 
 CoarseSpace build_coarse_space(const TetMesh& mesh, const std::vector<int>& tet_of,
@@ -215,10 +231,13 @@ TwoLevel::TwoLevel(const BlockLower& k, CoarseSpace&& coarse)
 }
 
 // Additive, so one fine product per CG iteration.
-void TwoLevel::apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>& active) const {
+void TwoLevel::apply(const double* r_data, double* z_data, int columns, const bool* active) const {
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const int n = static_cast<int>(d_inv_.size());
+  const Eigen::Map<const Rows> r(r_data, 3 * n, columns);
+  Eigen::Map<Rows> z(z_data, 3 * n, columns);
   int cols[6], m = 0;
-  for (int j = 0; j < 6; ++j)
+  for (int j = 0; j < columns; ++j)
     if (active[j]) cols[m++] = j;
   if (m == 0) return;
   Eigen::MatrixXd rc = Eigen::MatrixXd::Zero(3 * nc_, m);
@@ -238,9 +257,10 @@ void TwoLevel::apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>&
       for (int a = 0; a < 3; ++a)
         if (coarse_fixed_[c] >> a & 1) rc.row(3 * c + a).setZero();
   const Eigen::MatrixXd xc = coarse_.solve(rc);
+  Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 6> zf(3, columns);
   for (int f = 0; f < n; ++f) {
     const auto& p = prolong_[f];
-    const Eigen::Matrix<double, 3, 6> zf = d_inv_[f] * r.middleRows<3>(3 * f);
+    zf.noalias() = d_inv_[f] * r.middleRows<3>(3 * f);
     for (int a = 0; a < 3; ++a)
       for (int k = 0; k < m; ++k) {
         double v = zf(a, cols[k]);
@@ -251,38 +271,71 @@ void TwoLevel::apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>&
   }
 }
 
-int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations) {
-  // The coarse solves are small triangular products: a second BLAS thread would spin
-  // (sched_yield) against the two threads of the fine products.
-  const ScopedBlasThreads blas_threads(1);
-  const Eigen::Index n = f.rows();
-  x = Block6::Zero(n, 6);
-  // z starts at zero: an inactive column of z keeps a finite value, which the zero steps of x
-  // then never turn into a NaN.
-  Block6 r = f, z = Block6::Zero(n, 6), p(n, 6), q(n, 6);
-  Eigen::Array<double, 1, 6> goal = tol * f.colwise().norm().array();
-  Eigen::Array<bool, 1, 6> active = f.colwise().norm().array() > 0;
-  m.apply(r, z, active);
+namespace {
+
+// The recurrences on W columns side by side (W fixed for the six of the periodic cell, so that
+// Eigen unrolls the per-row work; dynamic for fewer).
+template <int W>
+int cg_columns(const BlockLower& k, const TwoLevel& m, Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>& r,
+               Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>& x, double tol, int max_iterations) {
+  using Rhs = Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>;
+  using Row = Eigen::Array<double, 1, W>;
+  using Mask = Eigen::Array<bool, 1, W>;
+  const Eigen::Index n = r.rows(), w = r.cols();
+  x = Rhs::Zero(n, w);
+  // z starts at zero: a frozen column of z keeps a finite value, which the zero steps of x then
+  // never turn into a NaN.
+  Rhs z = Rhs::Zero(n, w), p(n, w), q(n, w);
+  const Row goal = tol * r.colwise().norm().array();
+  Mask active = Mask::Constant(w, true);
+  m.apply(r.data(), z.data(), static_cast<int>(w), active.data());
   p = z;
-  Eigen::Array<double, 1, 6> rz = (r.array() * z.array()).colwise().sum();
+  Row rz = (r.array() * z.array()).colwise().sum();
   int it = 0;
   while (active.any()) {
     if (++it > max_iterations)
       throw InternalError("tet homogenization: conjugate gradients did not converge in " +
                           std::to_string(max_iterations) + " iterations");
-    k.multiply(p, q);
-    const Eigen::Array<double, 1, 6> pq = (p.array() * q.array()).colwise().sum();
-    const Eigen::Array<double, 1, 6> alpha = active.select(rz / pq, 0.0);
+    k.multiply(p.data(), q.data(), static_cast<int>(w));
+    const Row pq = (p.array() * q.array()).colwise().sum();
+    const Row alpha = active.select(rz / pq, 0.0);
     x += p * alpha.matrix().asDiagonal();
     r -= q * alpha.matrix().asDiagonal();
     active = active && (r.colwise().norm().array() > goal);
     if (!active.any()) break;
-    m.apply(r, z, active);
-    const Eigen::Array<double, 1, 6> rz_new = (r.array() * z.array()).colwise().sum();
-    const Eigen::Array<double, 1, 6> beta = active.select(rz_new / rz, 0.0);
+    m.apply(r.data(), z.data(), static_cast<int>(w), active.data());
+    const Row rz_new = (r.array() * z.array()).colwise().sum();
+    const Row beta = active.select(rz_new / rz, 0.0);
     p = z + p * beta.matrix().asDiagonal();
     rz = rz_new;
   }
+  return it;
+}
+
+}  // namespace
+
+int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations) {
+  // The coarse solves are small triangular products: a second BLAS thread would spin
+  // (sched_yield) against the two threads of the fine products.
+  const ScopedBlasThreads blas_threads(1);
+  const Eigen::Index n = f.rows();
+  // Only the nonzero columns of f take part: the products and vector updates cost in proportion
+  // to the columns carried (the octant's cases have one or three of the six).
+  std::vector<int> used;
+  for (int j = 0; j < 6; ++j)
+    if (f.col(j).squaredNorm() > 0) used.push_back(j);
+  const int w = static_cast<int>(used.size());
+  if (w == 6) {
+    Block6 r = f;
+    return cg_columns<6>(k, m, r, x, tol, max_iterations);
+  }
+  x = Block6::Zero(n, 6);
+  if (w == 0) return 0;
+  using Rhs = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Rhs r(n, w), xs;
+  for (int j = 0; j < w; ++j) r.col(j) = f.col(used[j]);
+  const int it = cg_columns<Eigen::Dynamic>(k, m, r, xs, tol, max_iterations);
+  for (int j = 0; j < w; ++j) x.col(used[j]) = xs.col(j);
   return it;
 }
 

@@ -47,15 +47,16 @@ class BlockLower {
   void constrain(const std::vector<std::uint8_t>& fixed);
   //! Scalar lower-triangle CSC for SparseCholesky (3 dofs per block).
   SparseMatrix to_sparse() const;
-  //! y = K x for all six columns, on two threads.
-  void multiply(const Block6& x, Block6& y) const;
+  //! y = K x for `columns` (1 to 6) right-hand sides in the row-major layout of Block6, on two
+  //! threads.
+  void multiply(const double* x, double* y, int columns) const;
 
  private:
   int n_;
   int offset_;
   std::vector<int> col_ptr_, row_;
   std::vector<double> val_;
-  mutable Block6 spare_;  // the second thread's product buffer
+  mutable std::vector<double> spare_;  // the second thread's product buffer
 };
 
 //! The P1 space of the same tets, factored: coarse nodes are the corner nodes, and each edge node
@@ -87,7 +88,8 @@ class TwoLevel {
   TwoLevel(const BlockLower& k, CoarseSpace&& coarse);
   //! z = M r on the columns marked active (the coarse solve takes only those; the others of z
   //! are left as they are).
-  void apply(const Block6& r, Block6& z, const Eigen::Array<bool, 1, 6>& active) const;
+  //! r, z: `columns` right-hand sides in the row-major layout of Block6; active: one per column.
+  void apply(const double* r, double* z, int columns, const bool* active) const;
 
  private:
   struct Prolong {
@@ -101,8 +103,8 @@ class TwoLevel {
   SparseCholesky coarse_;
 };
 
-//! Six independent preconditioned CG recurrences sharing each product K·P; a column freezes once
-//! ‖r‖ ≤ tol ‖f‖ (zero columns never start). Returns the iterations of the slowest column; throws
+//! Independent preconditioned CG recurrences, one per nonzero column of f, sharing each product
+//! K·P; a column freezes once ‖r‖ ≤ tol ‖f‖ (zero columns are not carried, and come back zero). Returns the iterations of the slowest column; throws
 //! InternalError beyond max_iterations.
 int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations);
 
