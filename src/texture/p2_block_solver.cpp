@@ -144,8 +144,13 @@ SparseMatrix BlockLower::to_sparse() const {
 // Both threads stream half of the stored blocks each (split by block count). The symmetric
 // scatter y_c += B_rcᵀ x_r crosses the split, so the second thread accumulates into its own
 // buffer, added at the end.
-void BlockLower::multiply(const double* x, double* y, int columns) const {
+void BlockLower::multiply(const double* x, double* y, int columns, int threads) const {
   const MultiplyFn kernel = multiply_kernel(columns);
+  if (threads < 2) {
+    std::fill(y, y + 3 * static_cast<std::size_t>(n_) * columns, 0.0);
+    kernel(x, y, 0, n_, col_ptr_.data(), row_.data(), val_.data());
+    return;
+  }
   const int split = static_cast<int>(
       std::lower_bound(col_ptr_.begin(), col_ptr_.end(), col_ptr_.back() / 2) - col_ptr_.begin());
   const int mid = std::clamp(split, 0, n_);
@@ -277,7 +282,7 @@ namespace {
 // Eigen unrolls the per-row work; dynamic for fewer).
 template <int W>
 int cg_columns(const BlockLower& k, const TwoLevel& m, Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>& r,
-               Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>& x, double tol, int max_iterations) {
+               Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>& x, double tol, int max_iterations, int threads) {
   using Rhs = Eigen::Matrix<double, Eigen::Dynamic, W, Eigen::RowMajor>;
   using Row = Eigen::Array<double, 1, W>;
   using Mask = Eigen::Array<bool, 1, W>;
@@ -296,7 +301,7 @@ int cg_columns(const BlockLower& k, const TwoLevel& m, Eigen::Matrix<double, Eig
     if (++it > max_iterations)
       throw InternalError("tet homogenization: conjugate gradients did not converge in " +
                           std::to_string(max_iterations) + " iterations");
-    k.multiply(p.data(), q.data(), static_cast<int>(w));
+    k.multiply(p.data(), q.data(), static_cast<int>(w), threads);
     const Row pq = (p.array() * q.array()).colwise().sum();
     const Row alpha = active.select(rz / pq, 0.0);
     x += p * alpha.matrix().asDiagonal();
@@ -314,7 +319,8 @@ int cg_columns(const BlockLower& k, const TwoLevel& m, Eigen::Matrix<double, Eig
 
 }  // namespace
 
-int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations) {
+int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations,
+             int threads) {
   // The coarse solves are small triangular products: a second BLAS thread would spin
   // (sched_yield) against the two threads of the fine products.
   const ScopedBlasThreads blas_threads(1);
@@ -327,14 +333,14 @@ int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x,
   const int w = static_cast<int>(used.size());
   if (w == 6) {
     Block6 r = f;
-    return cg_columns<6>(k, m, r, x, tol, max_iterations);
+    return cg_columns<6>(k, m, r, x, tol, max_iterations, threads);
   }
   x = Block6::Zero(n, 6);
   if (w == 0) return 0;
   using Rhs = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Rhs r(n, w), xs;
   for (int j = 0; j < w; ++j) r.col(j) = f.col(used[j]);
-  const int it = cg_columns<Eigen::Dynamic>(k, m, r, xs, tol, max_iterations);
+  const int it = cg_columns<Eigen::Dynamic>(k, m, r, xs, tol, max_iterations, threads);
   for (int j = 0; j < w; ++j) x.col(used[j]) = xs.col(j);
   return it;
 }

@@ -47,9 +47,9 @@ class BlockLower {
   void constrain(const std::vector<std::uint8_t>& fixed);
   //! Scalar lower-triangle CSC for SparseCholesky (3 dofs per block).
   SparseMatrix to_sparse() const;
-  //! y = K x for `columns` (1 to 6) right-hand sides in the row-major layout of Block6, on two
-  //! threads.
-  void multiply(const double* x, double* y, int columns) const;
+  //! y = K x for `columns` (1 to 6) right-hand sides in the row-major layout of Block6, on
+  //! `threads` (1 or 2) threads.
+  void multiply(const double* x, double* y, int columns, int threads = 2) const;
 
  private:
   int n_;
@@ -106,6 +106,8 @@ class TwoLevel {
 //! Independent preconditioned CG recurrences, one per nonzero column of f, sharing each product
 //! K·P; a column freezes once ‖r‖ ≤ tol ‖f‖ (zero columns are not carried, and come back zero). Returns the iterations of the slowest column; throws
 //! InternalError beyond max_iterations.
-int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations);
+//! `threads`: of the products (1 where the caller runs two solves side by side).
+int solve_cg(const BlockLower& k, const TwoLevel& m, const Block6& f, Block6& x, double tol, int max_iterations,
+             int threads = 2);
 
 }  // namespace fabkit::texture
