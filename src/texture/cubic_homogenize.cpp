@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/point_index.h"
 #include "core/progress.h"
 #include "core/sparse.h"
 #include "texture/p2_block_solver.h"
@@ -42,6 +43,8 @@ struct Octant {
   std::vector<int> tets;              // per element: its tet in the input mesh
   std::vector<Vec3> nodes;
   std::vector<std::uint8_t> on_plane;  // bit a = on a mirror plane normal to axis a
+  Vec3 centre = Vec3::Zero();          // the cell centre (the octant's corner)
+  double tol = 0.0;                    // coincidence tolerance of nodes
   double volume = 0.0;
   int n() const { return static_cast<int>(nodes.size()); }
 };
@@ -195,6 +198,29 @@ OctantSolution solve_direct(const TetMesh& mesh, const Octant& oct, const Matrix
   return sol;
 }
 
+// The node maps of the octant's coordinate swaps x↔y and x↔z (about the centre): swap[s][i] is
+// the node at node i's swapped position. Empty when some node has no image, i.e. when the mesh
+// does not have the cell's permutation symmetry.
+std::array<std::vector<int>, 2> swap_maps(const Octant& oct) {
+  PointIndex index(oct.tol);
+  for (const Vec3& p : oct.nodes) index.add(p);
+  std::array<std::vector<int>, 2> maps;
+  for (int s = 0; s < 2; ++s) {
+    const int b = s + 1;  // the axis swapped with x
+    maps[s].resize(oct.n());
+    for (int i = 0; i < oct.n(); ++i) {
+      Vec3 q = oct.nodes[i];
+      std::swap(q[0], q[b]);
+      q[0] += oct.centre[0] - oct.centre[b];
+      q[b] += oct.centre[b] - oct.centre[0];
+      const int j = index.find(q);
+      if (j < 0) return {};
+      maps[s][i] = j;
+    }
+  }
+  return maps;
+}
+
 // The two cases by conjugate gradients: one block assembly, each case's copy constrained by its
 // mirror conditions, the two-level preconditioner on the P1 space of the octant (same
 // conditions), all right-hand sides of a case in one block solve; the cases on two threads.
@@ -213,6 +239,12 @@ OctantSolution solve_iterative(const TetMesh& mesh, const Octant& oct, const Mat
   });
   result.seconds_setup = seconds_since(t0);
 
+  // For the fields, the normal case's ε_yy and ε_zz fluctuations are its ε_xx one carried by the
+  // swaps (the cell and its mesh are symmetric under them: χ^yy(σp) = Q χ^xx(p), Q the swap of
+  // components), so that case carries one column instead of three.
+  const std::array<std::vector<int>, 2> swaps = fields ? swap_maps(oct) : std::array<std::vector<int>, 2>{};
+  const bool swapped = !swaps[0].empty();
+  result.fields_by_symmetry = swapped;
   struct CaseResult {
     Eigen::Matrix<double, 6, 1> column;
     Block6 x;
@@ -230,7 +262,7 @@ OctantSolution solve_iterative(const TetMesh& mesh, const Octant& oct, const Mat
     TwoLevel preconditioner(kc, build_coarse_space(mesh, oct.tets, oct.elem, n_nodes, lambda, mu, false, fixed));
     out.seconds_factor = seconds_since(t1);
     const auto t2 = Clock::now();
-    out.strains = case_strains(mc, fields);
+    out.strains = case_strains(mc, fields && !swapped);
     Block6 f = Block6::Zero(3 * n_nodes, 6);
     for (int s : out.strains) f.col(s) = load.col(s);
     int n_fixed = 0;
@@ -274,6 +306,13 @@ OctantSolution solve_iterative(const TetMesh& mesh, const Octant& oct, const Mat
     sol.column[ci] = r.column;
     if (fields)
       for (std::size_t j = 0; j < r.strains.size(); ++j) sol.chi.col(ci == 0 ? j : 3) = r.x.col(r.strains[j]);
+    if (fields && swapped && ci == 0)
+      for (int s = 0; s < 2; ++s)
+        for (int i = 0; i < n_nodes; ++i) {
+          Vec3 v = r.x.block<3, 1>(3 * i, 0);
+          std::swap(v[0], v[s + 1]);
+          sol.chi.block<3, 1>(3 * swaps[s][i], s + 1) = v;
+        }
     result.dofs = std::max(result.dofs, r.dofs);
     result.iterations = std::max(result.iterations, r.iterations);
     result.seconds_factor = std::max(result.seconds_factor, r.seconds_factor);
@@ -313,6 +352,8 @@ TetHomogenizationResult homogenize_cubic_cell(const TetMesh& mesh, const TetHomo
   // The octant's tets and their quadratic nodes.
   Octant oct;
   oct.volume = half * half * half;
+  oct.centre = centre;
+  oct.tol = tol;
   auto& elem = oct.elem;
   auto& octant_tets = oct.tets;
   auto& nodes = oct.nodes;

@@ -47,6 +47,9 @@ struct TetHomogenizationResult {
   int dofs = 0;
   bool iterative = false;  //!< which solver ran (see TetSolver)
   int iterations = 0;      //!< conjugate-gradient iterations of the slowest column (0 when direct)
+  //! Octant fields (homogenize_cubic_cell, iterative): the ε_yy and ε_zz fluctuations were carried
+  //! from the ε_xx one by the coordinate swaps instead of solved.
+  bool fields_by_symmetry = false;
   double seconds_setup = 0.0;
   //! The full factorization, or the wait for the coarse one of the iterative solver (built on a
   //! second thread during the setup), so setup + factor + solve is the wall time.

@@ -224,6 +224,9 @@ TEST(CubicHomogenize, IterativeOctantSolverEqualsTheDirectOne) {
     const auto iterative = homogenize_cubic_cell(c.tets, o, &iterative_fields);
     EXPECT_FALSE(direct.iterative);
     EXPECT_TRUE(iterative.iterative);
+    // The ε_yy, ε_zz fields below come from the ε_xx one by the swaps; the direct ones are solved.
+    EXPECT_TRUE(iterative.fields_by_symmetry);
+    EXPECT_FALSE(direct.fields_by_symmetry);
     EXPECT_GT(iterative.iterations, 0);
     EXPECT_EQ(iterative.dofs, direct.dofs);
     EXPECT_LE((iterative.stiffness - direct.stiffness).norm(), 1e-9 * direct.stiffness.norm());
