@@ -17,3 +17,7 @@ fabkit_add_bench(bench_joinery bench_joinery.cpp fabkit_joinery)
 # Not a benchmark: the step study of tests/texture/test_shape_derivative.cpp (BENCHMARKS.md).
 add_executable(shape_derivative_study shape_derivative_study.cpp)
 target_link_libraries(shape_derivative_study PRIVATE fabkit_texture)
+
+# Not a benchmark: the lookup map's fits again from their sweep seeds (BENCHMARKS.md).
+add_executable(texture_map_fits texture_map_fits.cpp)
+target_link_libraries(texture_map_fits PRIVATE fabkit_texture)

@@ -44,6 +44,24 @@ FitOptions fit_options(const SweepMaterial& m) {
   return f;
 }
 
+}  // namespace
+
+TwoLevelFitResult fit_from_seed(const SweepPoint& seed, double E, double nu, const LibraryOptions& o,
+                                const std::vector<EnumeratedTopology>& topologies) {
+  Pattern start = topology_pattern(topologies.at(seed.topology - 1), o.material);
+  start.set_parameters(seed.parameters);
+  TwoLevelFitOptions f;
+  f.fit = fit_options(o.material);
+  f.fit.max_iterations = o.fit_max_iterations;
+  f.fit.tolerance = o.tolerance;
+  f.coarse_resolution = o.fit_max_resolution;
+  f.fine_resolution = o.resolution;
+  f.anisotropy_tolerance = o.anisotropy_tolerance;
+  return fit_two_level(start, FitTarget::isotropic(E, nu), f);
+}
+
+namespace {
+
 // What the fits of one target of the map found.
 struct TargetFit {
   double E = 0, nu = 0;
@@ -69,21 +87,10 @@ TargetFit fit_target(double E, double nu, const std::vector<SweepPoint>& seeds, 
   TargetFit out;
   out.E = E;
   out.nu = nu;
-  const FitTarget target = FitTarget::isotropic(E, nu);
   for (const SweepPoint& seed : seeds) {
     Json attempt = {{"seed_topology", seed.topology}, {"seed_E", seed.E}, {"seed_nu", seed.nu}};
     try {
-      const EnumeratedTopology& topo = topologies.at(seed.topology - 1);
-      Pattern start = topology_pattern(topo, o.material);
-      start.set_parameters(seed.parameters);
-      TwoLevelFitOptions f;
-      f.fit = fit_options(o.material);
-      f.fit.max_iterations = o.fit_max_iterations;
-      f.fit.tolerance = o.tolerance;
-      f.coarse_resolution = o.fit_max_resolution;
-      f.fine_resolution = o.resolution;
-      f.anisotropy_tolerance = o.anisotropy_tolerance;
-      const TwoLevelFitResult fit = fit_two_level(start, target, f);
+      const TwoLevelFitResult fit = fit_from_seed(seed, E, nu, o, topologies);
       out.gradient_evaluations += fit.gradient_evaluations + fit.fine_evaluations;
       attempt["relative_error"] = fit.fine.relative_error;
       attempt["anisotropy"] = fit.fine.anisotropy;

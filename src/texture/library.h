@@ -126,6 +126,12 @@ struct LibraryBuildResult {
   std::string summary() const;
 };
 
+//! Step 5's fit of the isotropic target (E, ν) from one sweep point, as the lookup map runs it:
+//! the two-level fit (fit_two_level.h) on meshes of at most options.fit_max_resolution, checked
+//! at options.resolution. Throws as fit_two_level does (InputError, InfeasibleError).
+TwoLevelFitResult fit_from_seed(const SweepPoint& seed, double E, double nu, const LibraryOptions& options,
+                                const std::vector<EnumeratedTopology>& topologies);
+
 //! Runs the stages in order under `work_dir` (shards in work_dir/shards). Without `shard`, every
 //! missing shard runs here on options.threads threads. With one, the first stage not complete
 //! on disk runs only that shard, and the result is pending unless that completed the build.
