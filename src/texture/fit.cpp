@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -24,6 +25,22 @@ constexpr double kVoigtWeight[6] = {1, 1, 1, kShear, kShear, kShear};
 
 Matrix6d symmetric_part(const Matrix6d& m) { return 0.5 * (m + m.transpose()); }
 
+// A rejection's reason with its numbers replaced by '#', so that the report counts kinds
+// ("a bar # mm thick is below d_min # mm"), not individual steps.
+std::string reason_kind(const std::string& why) {
+  std::string out;
+  for (size_t i = 0; i < why.size();) {
+    if (std::isdigit(static_cast<unsigned char>(why[i]))) {
+      while (i < why.size() && (std::isdigit(static_cast<unsigned char>(why[i])) || why[i] == '.')) ++i;
+      if (!out.empty() && out.back() == '.') out.pop_back();  // the '.' of a leading ".5"
+      out += '#';
+    } else {
+      out += why[i++];
+    }
+  }
+  return out.empty() ? "unknown" : out;
+}
+
 // The evaluations of one fit, cached by parameter vector (Ceres evaluates the cost alone, then
 // the Jacobian at the same point), with the admissibility checks of the header.
 class Evaluator {
@@ -33,6 +50,7 @@ class Evaluator {
     gradient_options_.poisson_ratio = options.poisson_ratio;
     gradient_options_.cell_size_mm = options.cell_size_mm;
     gradient_options_.resolution = options.resolution;
+    gradient_options_.stop_at_voids = true;  // such steps are rejected below
   }
 
   //! The evaluation at p, or nullopt (with `reason`) if p is not admissible.
@@ -47,10 +65,11 @@ class Evaluator {
         why = inadmissible_reason(pattern, options_.cell_size_mm, options_.d_min_mm);
         if (why.empty()) {
           g = pattern_gradient(pattern, gradient_options_);
-          ++evaluations_;
-          if (g->enclosed_voids > 0) {
+          if (g->enclosed_voids > 0) {  // meshed only (stop_at_voids)
             why = "the tiling encloses empty space (" + std::to_string(g->enclosed_voids) + " voids)";
             g.reset();
+          } else {
+            ++evaluations_;
           }
           if (gradient_options_.resolution == 0 && g) gradient_options_.resolution = g->resolution;
         }
@@ -58,7 +77,7 @@ class Evaluator {
         why = e.what();
         g.reset();
       }
-      if (!g) ++rejected_;
+      if (!g) reject(why);
       it = cache_.emplace(p, Entry{std::move(g), why}).first;
     }
     if (reason) *reason = it->second.reason;
@@ -68,6 +87,12 @@ class Evaluator {
   double cell_size() const { return options_.cell_size_mm > 0 ? options_.cell_size_mm : start_.cell_size_mm; }
   int evaluations() const { return evaluations_; }
   int rejected() const { return rejected_; }
+  const std::map<std::string, int>& rejected_by_reason() const { return reasons_; }
+  //! Counts a step that was not evaluated, by the kind of its reason.
+  void reject(const std::string& why) {
+    ++rejected_;
+    ++reasons_[reason_kind(why)];
+  }
   int resolution() const { return gradient_options_.resolution; }
 
  private:
@@ -80,6 +105,7 @@ class Evaluator {
   PatternGradientOptions gradient_options_;
   std::map<std::vector<double>, Entry> cache_;
   int evaluations_ = 0, rejected_ = 0;
+  std::map<std::string, int> reasons_;
 };
 
 // The support test of §5.3 holds on an open set around the start except across its ties: a
@@ -153,7 +179,10 @@ class FitCost final : public ceres::CostFunction {
     const int n = static_cast<int>(param_.start.size()), k = param_.variables();
     const std::vector<double> p = param_.parameters(parameters[0]);
     for (int a = 0; a < n; ++a)
-      if (p[a] < info_[a].lower || p[a] > info_[a].upper) return false;  // Ceres rejects the step
+      if (p[a] < info_[a].lower || p[a] > info_[a].upper) {
+        evaluator_.reject("a parameter beyond its bounds");
+        return false;  // Ceres rejects the step
+      }
     const PatternGradient* g = evaluator_.evaluate(p);
     if (!g) return false;
     const Matrix6d s = symmetric_part(g->S);
@@ -375,6 +404,7 @@ FitResult fit_pattern(const Pattern& start, const FitTarget& target, const FitOp
     result.stats.iterations = static_cast<int>(summary.iterations.size()) - 1;
     result.stats.gradient_evaluations = evaluator.evaluations();
     result.stats.rejected_steps = evaluator.rejected();
+    result.stats.rejected_by_reason = evaluator.rejected_by_reason();
     result.stats.termination = summary.message;
     result.stats.resolution = evaluator.resolution();
   }
@@ -405,6 +435,8 @@ Json FitStats::to_json() const {
   j["seconds"] = seconds;
   j["gradient_evaluations"] = gradient_evaluations;
   j["rejected_steps"] = rejected_steps;
+  j["rejected_by_reason"] = Json::object();
+  for (const auto& [why, count] : rejected_by_reason) j["rejected_by_reason"][why] = count;
   j["resolution"] = resolution;
   j["free_offset_directions"] = free_offsets;
   return j;

@@ -12,6 +12,7 @@
 // void-free solid is rejected (the step shrinks), so every point reported can be printed.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -67,7 +68,10 @@ struct FitIterate {
 struct FitStats {
   int iterations = 0;                //!< Levenberg–Marquardt iterations run
   int gradient_evaluations = 0;      //!< meshed, solved and differentiated cells
-  int rejected_steps = 0;            //!< steps outside the admissible set
+  int rejected_steps = 0;            //!< steps outside the admissible set (or not meshable)
+  //! rejected_steps by the kind of reason, numbers as '#' (e.g. "a parameter beyond its bounds",
+  //! "the tiling encloses empty space (# voids)").
+  std::map<std::string, int> rejected_by_reason;
   std::vector<FitIterate> history;   //!< start point first
   FitIterate final;
   bool reached = false;              //!< final.relative_error ≤ tolerance
@@ -78,7 +82,8 @@ struct FitStats {
   //! (see fit.cpp); the thicknesses are always free.
   int free_offsets = 0;
   //! report.json stats: iterations, J (per iteration), E, nu, G, anisotropy, relative_error,
-  //! reached, seconds, gradient_evaluations, rejected_steps, path [{E, nu}], resolution.
+  //! reached, seconds, gradient_evaluations, rejected_steps, rejected_by_reason, path [{E, nu}],
+  //! resolution.
   Json to_json() const;
 };
 

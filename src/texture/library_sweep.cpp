@@ -129,6 +129,7 @@ TopologySweep sweep_topology(const EnumeratedTopology& topology, const SweepGrid
   g.resolution = grid.resolution;
   g.cell_size_mm = material.cell_size_mm;
   g.derivatives = false;
+  g.stop_at_voids = true;  // such points are counted as failed below
   for (const Pattern& p : sweep_variants(base, grid, material, &sweep)) {
     try {
       const PatternGradient h = pattern_gradient(p, g);

@@ -22,6 +22,7 @@ PatternGradient pattern_gradient(const Pattern& pattern, const PatternGradientOp
   out.tets = static_cast<int>(cell.tets.tets.size());
   out.enclosed_voids = cell.enclosed_voids;
   out.seconds_mesh = seconds_since(t);
+  if (options.stop_at_voids && cell.enclosed_voids > 0) return out;
 
   t = Clock::now();
   TetHomogenizationOptions h;

@@ -21,6 +21,9 @@ struct PatternGradientOptions {
   double cell_size_mm = 0.0;  //!< 0 = the pattern's
   ShapeDerivativeForm form = ShapeDerivativeForm::kVolume;
   bool derivatives = true;    //!< false: C^H and S^H only
+  //! Stop after meshing when the cell encloses voids (enclosed_voids > 0; C, S stay zero): for
+  //! callers that reject such cells anyway (the fit's steps, the library's sweeps).
+  bool stop_at_voids = false;
 };
 
 struct PatternGradient {

@@ -960,6 +960,15 @@ TEST(Cli, TextureFitSaysWhenATargetIsOutOfReach) {
   const auto stats = stats_of(d + "/f");
   EXPECT_FALSE(stats["reached"].get<bool>());
   EXPECT_GT(stats["relative_error"].get<double>(), 0.02);
+  // Why steps were refused, by kind (numbers as '#'), adding up to the rejected steps: pushing
+  // towards 400 MPa thickens the bars until the tiling encloses voids.
+  int rejected = 0;
+  for (const auto& [why, count] : stats["rejected_by_reason"].items()) {
+    EXPECT_EQ(why.find_first_of("0123456789"), std::string::npos) << why;
+    rejected += count.get<int>();
+  }
+  EXPECT_EQ(rejected, stats["rejected_steps"].get<int>());
+  EXPECT_GT(rejected, 0) << stats.dump();
   // Malformed targets: exit 2, one line, no output.
   write_file(d + "/bad.json", "{\"C\": [[1, 2], [3]]}");
   for (const std::string& target : {std::string("--E 3MPa"), std::string("--E 3MPa --nu 0.7"),
