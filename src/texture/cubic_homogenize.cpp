@@ -86,6 +86,28 @@ double assemble_octant(const TetMesh& mesh, const Octant& oct, const Matrix6d& c
   return solid_volume;
 }
 
+// run(0) on this thread and run(1) on a second one; an exception of either is rethrown here
+// once both have ended.
+template <class Run>
+void both_cases(Run&& run) {
+  std::exception_ptr other_error;
+  std::thread other([&] {
+    try {
+      run(1);
+    } catch (...) {
+      other_error = std::current_exception();
+    }
+  });
+  try {
+    run(0);
+  } catch (...) {
+    other.join();
+    throw;
+  }
+  other.join();
+  if (other_error) std::rethrow_exception(other_error);
+}
+
 // Two direct factorizations (one per case) on two threads.
 OctantSolution solve_direct(const TetMesh& mesh, const Octant& oct, const Matrix6d& c, bool fields,
                             TetHomogenizationResult& result) {
@@ -143,8 +165,8 @@ OctantSolution solve_direct(const TetMesh& mesh, const Octant& oct, const Matrix
     SparseCholesky solver;
     try {
       // AMD: no wait for the other case's ordering, and on these ≤ direct_max_dofs octants as
-      // fast as CHOLMOD's METIS choice or faster (0.35 against 0.43 s per evaluation at 12 000
-      // dofs per case).
+      // fast as CHOLMOD's METIS choice or faster (0.32 s per evaluation against 0.39 s, 0.43 s
+      // with the METIS orderings one at a time, at 12 000 dofs per case).
       solver.factor(k, SparseCholesky::Ordering::kAmd);
     } catch (const InternalError&) {
       throw InputError("the material does not form one connected periodic solid (singular stiffness)");
@@ -170,24 +192,8 @@ OctantSolution solve_direct(const TetMesh& mesh, const Octant& oct, const Matrix
   // The two cases factor on two threads, each with a single-threaded BLAS (measured: 2× faster
   // than two-threaded BLAS in each on 2 cores).
   const ScopedBlasThreads blas_threads(1);
-  CaseResult shear;
-  std::exception_ptr shear_error;
-  std::thread shear_thread([&] {
-    try {
-      shear = solve_case(1);
-    } catch (...) {
-      shear_error = std::current_exception();
-    }
-  });
-  CaseResult axial;
-  try {
-    axial = solve_case(0);
-  } catch (...) {
-    shear_thread.join();
-    throw;
-  }
-  shear_thread.join();
-  if (shear_error) std::rethrow_exception(shear_error);
+  CaseResult axial, shear;
+  both_cases([&](int ci) { (ci == 0 ? axial : shear) = solve_case(ci); });
   result.dofs = std::max(axial.dofs, shear.dofs);
   result.seconds_factor = std::max(axial.seconds_factor, shear.seconds_factor);
   result.seconds_solve = std::max(axial.seconds_solve, shear.seconds_solve);
@@ -284,22 +290,7 @@ OctantSolution solve_iterative(const TetMesh& mesh, const Octant& oct, const Mat
   // updates and the set-up are serial within a case, so this keeps both cores busy (measured
   // 16-22 % less wall than the cases in turn with two-threaded products; peak memory 1.5×).
   CaseResult cases[2];
-  std::exception_ptr shear_error;
-  std::thread shear_thread([&] {
-    try {
-      cases[1] = solve_case(1, 1);
-    } catch (...) {
-      shear_error = std::current_exception();
-    }
-  });
-  try {
-    cases[0] = solve_case(0, 1);
-  } catch (...) {
-    shear_thread.join();
-    throw;
-  }
-  shear_thread.join();
-  if (shear_error) std::rethrow_exception(shear_error);
+  both_cases([&](int ci) { cases[ci] = solve_case(ci, 1); });
   if (fields) sol.chi.resize(3 * n_nodes, 4);
   for (int ci = 0; ci < 2; ++ci) {
     const CaseResult& r = cases[ci];
