@@ -11,20 +11,22 @@
 
 namespace fabkit::texture {
 
-int count_enclosed_voids(const std::vector<double>& phi, int n) {
+VoidCount count_enclosed_voids(const std::vector<double>& phi, int n, double min_depth) {
   const auto at = [n](int i, int j, int k) { return (static_cast<size_t>(i) * n + j) * n + k; };
   std::vector<std::array<int, 3>> lift(phi.size());
   std::vector<char> seen(phi.size(), 0);
-  int enclosed = 0;
+  VoidCount count;
   std::vector<size_t> queue;
   for (size_t s = 0; s < phi.size(); ++s) {
     if (seen[s] || phi[s] < 0) continue;
     bool percolates = false;
+    double depth = phi[s];
     queue.assign(1, s);
     seen[s] = 1;
     lift[s] = {static_cast<int>(s / (static_cast<size_t>(n) * n)), static_cast<int>((s / n) % n), static_cast<int>(s % n)};
     for (size_t q = 0; q < queue.size(); ++q) {
       const std::array<int, 3> l = lift[queue[q]];
+      depth = std::max(depth, phi[queue[q]]);
       for (int a = 0; a < 3; ++a)
         for (int d = -1; d <= 1; d += 2) {
           std::array<int, 3> m = l;
@@ -41,9 +43,9 @@ int count_enclosed_voids(const std::vector<double>& phi, int n) {
           queue.push_back(id);
         }
     }
-    if (!percolates) ++enclosed;
+    if (!percolates) ++(depth < min_depth ? count.pockets : count.voids);
   }
-  return enclosed;
+  return count;
 }
 
 void surface_defects(const Mesh& surface, SurfaceCheck* check, std::vector<int>* bad) {

@@ -44,7 +44,13 @@ TilingConnectivity material_connectivity(const CellMesh& cell);
 void surface_defects(const Mesh& surface, SurfaceCheck* check, std::vector<int>* bad);
 
 //! Bounded connected pieces of {phi ≥ 0} on the periodic n³ corner grid (6-neighbours): voids
-//! that do not percolate through the tiling.
-int count_enclosed_voids(const std::vector<double>& phi, int n);
+//! that do not percolate through the tiling. A piece whose largest phi (for a distance field,
+//! the radius of the widest ball it holds, up to the grid spacing) is below `min_depth` is a
+//! pocket, counted apart.
+struct VoidCount {
+  int voids = 0;
+  int pockets = 0;
+};
+VoidCount count_enclosed_voids(const std::vector<double>& phi, int n, double min_depth = 0.0);
 
 }  // namespace fabkit::texture

@@ -453,23 +453,35 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   mesher.evaluate(offset);
   report(0.45);
 
-  // Enclosed voids, on the full cell's grid at half the spacing, from values in T by symmetry.
+  // Enclosed voids: on a grid over the full cell, from the bars' distance in T by symmetry (the
+  // geometry's, without the volume correction's offset, which is a discretization correction of
+  // a fraction of the mesh spacing). Its spacing is at most half the mesh's and at most
+  // min_void_mm / 2 (up to 100 intervals across half the cell), so that whether a piece of empty space is enclosed, and how wide it is, do
+  // not depend on the mesh resolution. Distances are in cell units (the cell is 2 wide, a unit
+  // is cell_size / 2 mm): a void min_void_mm across holds a ball of radius min_void_mm / cell_size
+  // units. The field is capped at h, so a piece reaching the cap is a void whatever its width.
   {
-    const int side = D + 1;
+    const int Dv = options.min_void_mm > 0
+                       ? std::max(D, std::min(100, static_cast<int>(std::ceil(cell.cell_size_mm / options.min_void_mm))))
+                       : D;
+    const int side = Dv + 1;
     std::vector<double> half_grid(static_cast<size_t>(side) * side * side, 0.0);
-    for (int I = 0; I <= D; ++I)
+    for (int I = 0; I <= Dv; ++I)
       for (int J = 0; J <= I; ++J)
-        for (int K = 0; K <= J; ++K) half_grid[(static_cast<size_t>(I) * side + J) * side + K] = mesher.phi_at(I, J, K);
-    const int g = 2 * D;
+        for (int K = 0; K <= J; ++K)
+          half_grid[(static_cast<size_t>(I) * side + J) * side + K] = field(Vec3(I, J, K) / static_cast<double>(Dv));
+    const int g = 2 * Dv;
     std::vector<double> grid(static_cast<size_t>(g) * g * g);
     for (int i = 0; i < g; ++i)
       for (int j = 0; j < g; ++j)
         for (int k = 0; k < g; ++k) {
-          std::array<int, 3> c{std::abs(i - D), std::abs(j - D), std::abs(k - D)};
+          std::array<int, 3> c{std::abs(i - Dv), std::abs(j - Dv), std::abs(k - Dv)};
           std::sort(c.begin(), c.end(), std::greater<>());
           grid[(static_cast<size_t>(i) * g + j) * g + k] = half_grid[(static_cast<size_t>(c[0]) * side + c[1]) * side + c[2]];
         }
-    cell.enclosed_voids = count_enclosed_voids(grid, g);
+    const VoidCount voids = count_enclosed_voids(grid, g, std::min(options.min_void_mm / cell.cell_size_mm, h));
+    cell.enclosed_voids = voids.voids;
+    cell.enclosed_pockets = voids.pockets;
   }
 
   // Cut, mirror, check; where the surface pinches (a non-manifold edge or vertex, which

@@ -49,6 +49,11 @@ struct CellMeshOptions {
   //! Cell size of the output in mm; 0 = the network's cell_size_mm. Geometry (thicknesses
   //! included) scales with it.
   double cell_size_mm = 0.0;
+  //! Enclosed empty pieces narrower than this (the widest ball they hold, in mm across) are
+  //! pockets, not voids: where several bars meet at a node or pass close by, their round cones can
+  //! leave a gap of a few µm between them, far below what a printer resolves or resin could fill
+  //! (and below the mesh spacing, which closes it). 0.1 mm is a third of the thesis's d_min.
+  double min_void_mm = 0.1;
   std::function<void(double)> progress;  //!< fraction done, optional
 };
 
@@ -73,6 +78,8 @@ struct CellMesh {
   //! not leave them), found on a grid twice as fine as the mesh's; voids thinner than half a grid
   //! spacing are not seen.
   int enclosed_voids = 0;
+  //! Enclosed pieces narrower than CellMeshOptions::min_void_mm (not counted in enclosed_voids).
+  int enclosed_pockets = 0;
 };
 
 //! The resolution mesh_cell picks when options.resolution is 0 (see CellMeshOptions).

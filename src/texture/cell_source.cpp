@@ -99,7 +99,8 @@ MeshedCell mesh_printable_cell(const CellSource& source, const CellSourceOptions
     throw InfeasibleError(source.path + ": geometry is disconnected: " + connectivity.describe());
   if (out.cell.enclosed_voids > 0)
     throw InfeasibleError(source.path + ": encloses " + std::to_string(out.cell.enclosed_voids) +
-                          " void(s) that resin/powder cannot leave");
+                          " void(s) that resin/powder cannot leave (" +
+                          mm(mesh_options.min_void_mm) + " across or wider)");
   return out;
 }
 
@@ -111,6 +112,7 @@ CellStats CellStats::of(const CellMesh& cell) {
   s.max_dihedral_deg = cell.max_dihedral_deg;
   s.snapped_vertices = cell.snapped_vertices;
   s.unsnapped_vertices = cell.unsnapped_vertices;
+  s.enclosed_pockets = cell.enclosed_pockets;
   s.resolution = cell.resolution;
   s.volume_estimate_fraction = cell.volume_estimate_fraction;
   s.offset_mm = cell.offset_mm;
@@ -125,6 +127,7 @@ Json CellStats::to_json() const {
           {"max_dihedral_deg", max_dihedral_deg},
           {"snapped_vertices", snapped_vertices},
           {"unsnapped_vertices", unsnapped_vertices},
+          {"enclosed_pockets", enclosed_pockets},
           {"resolution", resolution},
           {"volume_estimate_fraction", volume_estimate_fraction},
           {"offset_mm", offset_mm},

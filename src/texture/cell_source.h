@@ -55,6 +55,7 @@ struct CellStats {
   double volume_fraction = 0;
   double min_dihedral_deg = 0, max_dihedral_deg = 0;
   int snapped_vertices = 0, unsnapped_vertices = 0;
+  int enclosed_pockets = 0;  //!< CellMesh::enclosed_pockets
   int resolution = 0;
   double volume_estimate_fraction = 0;
   double offset_mm = 0;

@@ -2,10 +2,12 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -129,11 +131,22 @@ Eigen::MatrixXd tie_preserving_moves(const Pattern& start) {
   if (rows.empty()) return Eigen::MatrixXd::Identity(offsets, offsets);
   Eigen::MatrixXd a(rows.size(), offsets);
   for (size_t i = 0; i < rows.size(); ++i) a.row(i) = rows[i];
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
+  // Offsets in no tie move alone (a unit column each), so their bounds are bounds on one
+  // variable, which Levenberg-Marquardt projects its steps onto (see the fit); the tied ones move
+  // along an orthonormal basis of the ties' kernel within their own coordinates.
+  std::vector<int> tied, free;
+  for (int i = 0; i < offsets; ++i) (a.col(i).norm() > 0.0 ? tied : free).push_back(i);
+  Eigen::MatrixXd at(a.rows(), static_cast<Eigen::Index>(tied.size()));
+  for (size_t c = 0; c < tied.size(); ++c) at.col(c) = a.col(tied[c]);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(at, Eigen::ComputeFullV);
   int rank = 0;
   for (int i = 0; i < svd.singularValues().size(); ++i)
     if (svd.singularValues()[i] > 1e-9 * svd.singularValues()[0]) ++rank;
-  Eigen::MatrixXd basis = svd.matrixV().rightCols(offsets - rank);
+  const Eigen::MatrixXd kernel = svd.matrixV().rightCols(static_cast<Eigen::Index>(tied.size()) - rank);
+  Eigen::MatrixXd basis = Eigen::MatrixXd::Zero(offsets, static_cast<Eigen::Index>(free.size()) + kernel.cols());
+  for (size_t c = 0; c < free.size(); ++c) basis(free[c], c) = 1.0;
+  for (Eigen::Index c = 0; c < kernel.cols(); ++c)
+    for (size_t r = 0; r < tied.size(); ++r) basis(tied[r], static_cast<Eigen::Index>(free.size()) + c) = kernel(r, c);
   // Clean round-off so that moves along a single offset stay exactly that.
   for (Eigen::Index i = 0; i < basis.size(); ++i)
     if (std::abs(basis.data()[i]) < 1e-13) basis.data()[i] = 0.0;
@@ -177,12 +190,16 @@ class FitCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const int n = static_cast<int>(param_.start.size()), k = param_.variables();
-    const std::vector<double> p = param_.parameters(parameters[0]);
-    for (int a = 0; a < n; ++a)
-      if (p[a] < info_[a].lower || p[a] > info_[a].upper) {
+    std::vector<double> p = param_.parameters(parameters[0]);
+    for (int a = 0; a < n; ++a) {
+      // Variables Ceres bounds land on a bound up to round-off; snap those onto it.
+      constexpr double kSlack = 1e-12;
+      if (p[a] < info_[a].lower - kSlack || p[a] > info_[a].upper + kSlack) {
         evaluator_.reject("a parameter beyond its bounds");
         return false;  // Ceres rejects the step
       }
+      p[a] = std::clamp(p[a], info_[a].lower, info_[a].upper);
+    }
     const PatternGradient* g = evaluator_.evaluate(p);
     if (!g) return false;
     const Matrix6d s = symmetric_part(g->S);
@@ -370,11 +387,25 @@ FitResult fit_pattern(const Pattern& start, const FitTarget& target, const FitOp
     for (int t = 0; t < param.thicknesses; ++t) q[param.moves.cols() + t] = p[param.offsets + t];
     ceres::Problem problem;
     problem.AddResidualBlock(new FitCost(evaluator, target.S, param, info, options.proximity_weight), nullptr, q.data());
-    // Thickness bounds are Ceres' (steps are projected onto them), at least d_min; the offsets'
-    // bounds are checked on p (a step beyond them is rejected).
+    // Thickness bounds are Ceres' (steps are projected onto them), at least d_min. So are the
+    // bounds of every offset that one variable moves alone (q_j ∈ [(lo − p0)/n, (hi − p0)/n]);
+    // an offset that several variables move is checked on p (a step beyond it is rejected).
+    const int k = static_cast<int>(param.moves.cols());
+    for (int j = 0; j < k; ++j) {
+      double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+      for (int i = 0; i < param.offsets; ++i) {
+        const double n = param.moves(i, j);
+        if (n == 0.0 || (param.moves.row(i).array() != 0.0).count() != 1) continue;
+        const double a = (info[i].lower - p[i]) / n, b = (info[i].upper - p[i]) / n;
+        lo = std::max(lo, std::min(a, b));
+        hi = std::min(hi, std::max(a, b));
+      }
+      if (std::isfinite(lo)) problem.SetParameterLowerBound(q.data(), j, std::min(lo, 0.0));
+      if (std::isfinite(hi)) problem.SetParameterUpperBound(q.data(), j, std::max(hi, 0.0));
+    }
     const double scale = evaluator.cell_size() / start.cell_size_mm;
     for (int t = 0; t < param.thicknesses; ++t) {
-      const int a = param.offsets + t, v = static_cast<int>(param.moves.cols()) + t;
+      const int a = param.offsets + t, v = k + t;
       problem.SetParameterLowerBound(q.data(), v, std::max(info[a].lower, options.d_min_mm / scale));
       problem.SetParameterUpperBound(q.data(), v, info[a].upper);
     }

@@ -961,14 +961,25 @@ TEST(Cli, TextureFitSaysWhenATargetIsOutOfReach) {
   EXPECT_FALSE(stats["reached"].get<bool>());
   EXPECT_GT(stats["relative_error"].get<double>(), 0.02);
   // Why steps were refused, by kind (numbers as '#'), adding up to the rejected steps: pushing
-  // towards 400 MPa thickens the bars until the tiling encloses voids.
+  // bars in the cell faces (1 mm, open at the corners) towards 400 MPa thickens them until they
+  // close every face and the tiling encloses the cell centre (as closed_cage.json at 1.5 mm).
+  std::string cage = slurp(pattern_path("closed_cage.json"));
+  const auto at = cage.find("\"default_thickness_mm\": 1.5");
+  ASSERT_NE(at, std::string::npos);
+  cage.replace(at, 27, "\"default_thickness_mm\": 1.0");
+  write_file(d + "/cage.json", cage);
+  const RunResult c = run("texture fit -q " + d + "/cage.json --E 400MPa --nu 0.3 --resolution 12 --max-iterations 3 -o " +
+                          d + "/c");
+  EXPECT_EQ(c.code, 3) << c.err;
+  const auto cage_stats = stats_of(d + "/c");
   int rejected = 0;
-  for (const auto& [why, count] : stats["rejected_by_reason"].items()) {
+  for (const auto& [why, count] : cage_stats["rejected_by_reason"].items()) {
     EXPECT_EQ(why.find_first_of("0123456789"), std::string::npos) << why;
     rejected += count.get<int>();
   }
-  EXPECT_EQ(rejected, stats["rejected_steps"].get<int>());
-  EXPECT_GT(rejected, 0) << stats.dump();
+  EXPECT_EQ(rejected, cage_stats["rejected_steps"].get<int>());
+  EXPECT_GT(cage_stats["rejected_by_reason"].value("the tiling encloses empty space (# voids)", 0), 0)
+      << cage_stats.dump();
   // Malformed targets: exit 2, one line, no output.
   write_file(d + "/bad.json", "{\"C\": [[1, 2], [3]]}");
   for (const std::string& target : {std::string("--E 3MPa"), std::string("--E 3MPa --nu 0.7"),

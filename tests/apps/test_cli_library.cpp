@@ -112,9 +112,15 @@ TEST(CliLibrary, LookupInsideTheCoverageGivesAPrintablePatternWithinTwoPercent) 
   const std::string d = small_library();
   const auto lib = read_json(d + "/library.json");
   const auto& e = lib["entries"][0];
-  // Half a grid step off the entry in both axes.
-  const double E = e["E"].get<double>() * std::pow(10.0, 0.5 * lib["grid_step"]["log10_E"].get<double>());
-  const double nu = e["nu"].get<double>() - 0.5 * lib["grid_step"]["nu"].get<double>();
+  // Half a grid step off the entry in both axes, towards the middle of the covered range (an
+  // entry can sit on the coverage's edge).
+  const auto& ls = lib["stats"];
+  const double mid_log_e = 0.5 * (std::log10(ls["E_min"].get<double>()) + std::log10(ls["E_max"].get<double>()));
+  const double mid_nu = 0.5 * (ls["nu_min"].get<double>() + ls["nu_max"].get<double>());
+  const double de = std::log10(e["E"].get<double>()) > mid_log_e ? -0.5 : 0.5;
+  const double dnu = e["nu"].get<double>() > mid_nu ? -0.5 : 0.5;
+  const double E = e["E"].get<double>() * std::pow(10.0, de * lib["grid_step"]["log10_E"].get<double>());
+  const double nu = e["nu"].get<double>() + dnu * lib["grid_step"]["nu"].get<double>();
   const std::string out = testing::temp_dir();
   char args[160];
   std::snprintf(args, sizeof args, " --E %.6gMPa --nu %.6g", E, nu);
@@ -128,9 +134,10 @@ TEST(CliLibrary, LookupInsideTheCoverageGivesAPrintablePatternWithinTwoPercent) 
   const RunResult h = run("texture homogenize -q " + out + "/l/pattern.json --resolution 12 -o " + out + "/h");
   ASSERT_EQ(h.code, 0) << h.err;
   EXPECT_LE(relative_compliance_error(stats_of(out + "/h")["C"], E, nu), 0.02);
-  // --no-fit returns the entry itself.
+  // --no-fit returns the nearest entry itself, the one the fit started from.
   ASSERT_EQ(run("texture lookup -q " + d + args + " --no-fit -o " + out + "/n").code, 0);
-  EXPECT_EQ(read_json(out + "/n/pattern.json"), e["pattern"]);
+  const int index = st["entry"]["index"].get<int>();
+  EXPECT_EQ(read_json(out + "/n/pattern.json"), lib["entries"][index]["pattern"]);
 }
 
 TEST(CliLibrary, LookupOutsideTheCoverageAndBadInputAreRefused) {

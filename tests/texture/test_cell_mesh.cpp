@@ -187,6 +187,29 @@ TEST(CellMesh, ThickFaceBarsEncloseTheCellCentre) {
   EXPECT_EQ(mesh(pattern({{0, 1}}, 1.0), 16).enclosed_voids, 0);
 }
 
+TEST(CellMesh, GapsBetweenThinBarsAreNotVoids) {
+  // The triangle E1-E2-E4 of 0.3 mm bars: where its mirror images meet on the cube's diagonals,
+  // the round cones leave points a few µm from every bar that no path of empty space joins to
+  // the rest (a pocket, about 0.02 mm across here), far below CellMeshOptions::min_void_mm. The
+  // cell is printable at every resolution; the face bars of 1.5 mm enclose the cell centre at
+  // every resolution (the void grid does not follow the mesh's).
+  Pattern tri = pattern({{find_base_node("E1"), find_base_node("E2")},
+                         {find_base_node("E1"), find_base_node("E4")},
+                         {find_base_node("E2"), find_base_node("E4")}},
+                        0.3);
+  tri.set_parameters({0.5, 0.8, 0.5, 0.3, 0.3, 0.3});
+  for (int resolution : {12, 16, 24}) {
+    EXPECT_EQ(mesh(tri, resolution).enclosed_voids, 0) << resolution;
+    EXPECT_EQ(mesh(pattern({{1, 2}, {1, 3}, {2, 3}}, 1.5), resolution).enclosed_voids, 1) << resolution;
+  }
+  // Counted as voids once pockets that narrow count (the void grid is then 0.025 mm fine).
+  CellMeshOptions o;
+  o.resolution = 16;
+  o.min_void_mm = 0.01;
+  const CellMesh strict = mesh_cell(expand_pattern(tri), o);
+  EXPECT_GT(strict.enclosed_voids, 0);
+}
+
 TEST(CellMesh, RejectsAsymmetricNetworks) {
   WireNetwork w;
   w.positions = {Vec3(-1, 0, 0), Vec3(1, 0, 0)};
