@@ -69,15 +69,35 @@ std::vector<Pattern> sweep_variants(const Pattern& base, const SweepGrid& grid, 
                                     TopologySweep* counts) {
   if (grid.offsets.empty() || grid.thicknesses_mm.empty() || grid.variants < 1 || grid.attempts < 1)
     throw InputError("sweep grid: offsets, thicknesses, variants and attempts must not be empty or zero");
-  // Mixed-radix digits: one per free offset coordinate (radix = #offsets), then one per node
-  // orbit's thickness (radix = #thicknesses).
+  // Mixed-radix digits: one per node orbit with offsets, over the grid's offset tuples that are
+  // points of the node's simplex within the offset bounds (the implied first barycentric
+  // coordinate 1 − Σ included: a face node's pair (0.8, 0.8) is no point of its face, so it is
+  // not drawn), then one per node orbit's thickness (radix = #thicknesses).
   const std::vector<int> used = base.node_orbits();
-  std::vector<int> dofs;
-  for (int n : used) dofs.push_back(base_nodes()[n].dofs());
-  const int offset_digits = std::accumulate(dofs.begin(), dofs.end(), 0);
+  std::vector<std::vector<std::vector<double>>> tuples;  // per orbit with offsets
+  for (int n : used) {
+    const int dofs = base_nodes()[n].dofs();
+    if (dofs == 0) continue;
+    std::vector<std::vector<double>> valid;
+    std::vector<size_t> digit(dofs, 0);
+    for (;;) {
+      std::vector<double> t(dofs);
+      double rest = 1.0;
+      for (int k = 0; k < dofs; ++k) rest -= (t[k] = grid.offsets[digit[k]]);
+      if (rest >= base.bounds.offset_min - 1e-12 && rest <= base.bounds.offset_max + 1e-12) valid.push_back(std::move(t));
+      int k = 0;
+      while (k < dofs && ++digit[k] == grid.offsets.size()) digit[k++] = 0;
+      if (k == dofs) break;
+    }
+    tuples.push_back(std::move(valid));
+  }
+  const int offset_digits = static_cast<int>(tuples.size());
   const int thickness_digits = static_cast<int>(base.thickness_mm.size());
-  std::vector<std::uint64_t> radix(offset_digits, grid.offsets.size());
+  std::vector<std::uint64_t> radix;
+  for (const auto& t : tuples) radix.push_back(t.size());
   radix.insert(radix.end(), thickness_digits, grid.thicknesses_mm.size());
+  for (auto r : radix)
+    if (r == 0) return {};  // a node with no grid point on its simplex
   long double size_ld = 1;
   for (auto r : radix) size_ld *= r;
   const std::uint64_t size = static_cast<std::uint64_t>(std::min<long double>(size_ld, 1e18L));
@@ -96,9 +116,10 @@ std::vector<Pattern> sweep_variants(const Pattern& base, const SweepGrid& grid, 
     for (size_t d = 0; d < radix.size(); ++d) {
       const int digit = static_cast<int>(index % radix[d]);
       index /= radix[d];
-      params.push_back(static_cast<int>(d) < offset_digits ? grid.offsets[digit]
-                                                           : grid.thicknesses_mm[digit] * base.cell_size_mm /
-                                                                 material.cell_size_mm);
+      if (static_cast<int>(d) < offset_digits)
+        params.insert(params.end(), tuples[d][digit].begin(), tuples[d][digit].end());
+      else
+        params.push_back(grid.thicknesses_mm[digit] * base.cell_size_mm / material.cell_size_mm);
     }
     if (counts) ++counts->tried;
     Pattern p = base;

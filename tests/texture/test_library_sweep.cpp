@@ -75,6 +75,38 @@ TEST(LibrarySweep, ASmallGridIsVisitedWhole) {
   EXPECT_EQ(static_cast<double>(v.size() + counts.inadmissible), points);
 }
 
+TEST(LibrarySweep, NodesOnFacesAndInsideDrawOnlyPointsOfTheirSimplex) {
+  // A face node's two offsets are barycentric coordinates; the third, 1 − a − b, must lie in the
+  // offset bounds [0.05, 0.95] too. Of the 25 pairs of {0.2, 0.35, 0.5, 0.65, 0.8}, the 10 with
+  // a + b ≤ 0.95 are points of the face (4 + 3 + 2 + 1), and only those are drawn: no variant
+  // is refused for its barycentric coordinates. The interior node's triples: the 10 of 125
+  // with a sum ≤ 0.95 (1 + 3 + 3 + 3).
+  for (const auto& [kind, tuples] : {std::pair{NodeKind::kFace, 10}, std::pair{NodeKind::kInterior, 10}}) {
+    static NodeKind want;
+    want = kind;
+    // One such node, and edge nodes (5 offsets each) besides.
+    const EnumeratedTopology& t = first_where([](const EnumeratedTopology& t) {
+      int with = 0, others = 0;
+      for (int n : t.node_orbits) {
+        const NodeKind k = base_nodes()[n].kind;
+        with += k == want;
+        others += k != want && k != NodeKind::kEdge && k != NodeKind::kVertex;
+      }
+      return with == 1 && others == 0;
+    });
+    int points = tuples;
+    for (int n : t.node_orbits) points *= base_nodes()[n].kind == NodeKind::kEdge ? 5 : 1;
+    SweepGrid grid{{0.2, 0.35, 0.5, 0.65, 0.8}, {0.5}, 1000, 400, 16};
+    const SweepMaterial m;
+    TopologySweep counts;
+    const Pattern base = topology_pattern(t, m);
+    const std::vector<Pattern> v = sweep_variants(base, grid, m, &counts);
+    EXPECT_EQ(counts.grid_points, points) << t.id;
+    EXPECT_EQ(counts.tried, points) << t.id;
+    for (const Pattern& p : v) EXPECT_NO_THROW(validate_pattern(p));
+  }
+}
+
 TEST(LibrarySweep, PointsRespectTheVoigtBound) {
   // C^H ≼ φ C_b (Voigt), hence 1/E = S_11 ≥ 1/(φ E_b) in every axis: E ≤ φ E_b.
   const EnumeratedTopology& t =
