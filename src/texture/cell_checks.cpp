@@ -25,14 +25,19 @@ VoidCount count_enclosed_voids(const std::vector<double>& phi, int n, double min
     seen[s] = 1;
     lift[s] = {static_cast<int>(s / (static_cast<size_t>(n) * n)), static_cast<int>((s / n) % n), static_cast<int>(s % n)};
     for (size_t q = 0; q < queue.size(); ++q) {
-      const std::array<int, 3> l = lift[queue[q]];
-      depth = std::max(depth, phi[queue[q]]);
+      const size_t cur = queue[q];
+      const std::array<int, 3> l = lift[cur];
+      const std::array<int, 3> c{static_cast<int>(cur / (static_cast<size_t>(n) * n)), static_cast<int>((cur / n) % n),
+                                 static_cast<int>(cur % n)};
+      depth = std::max(depth, phi[cur]);
       for (int a = 0; a < 3; ++a)
         for (int d = -1; d <= 1; d += 2) {
-          std::array<int, 3> m = l;
+          std::array<int, 3> m = l, w = c;
           m[a] += d;
-          const int i = ((m[0] % n) + n) % n, j = ((m[1] % n) + n) % n, k = ((m[2] % n) + n) % n;
-          const size_t id = at(i, j, k);
+          w[a] += d;
+          if (w[a] < 0) w[a] += n;
+          if (w[a] >= n) w[a] -= n;
+          const size_t id = at(w[0], w[1], w[2]);
           if (phi[id] < 0) continue;
           if (seen[id]) {
             if (lift[id] != m) percolates = true;

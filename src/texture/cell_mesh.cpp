@@ -475,9 +475,11 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
     for (int i = 0; i < g; ++i)
       for (int j = 0; j < g; ++j)
         for (int k = 0; k < g; ++k) {
-          std::array<int, 3> c{std::abs(i - Dv), std::abs(j - Dv), std::abs(k - Dv)};
-          std::sort(c.begin(), c.end(), std::greater<>());
-          grid[(static_cast<size_t>(i) * g + j) * g + k] = half_grid[(static_cast<size_t>(c[0]) * side + c[1]) * side + c[2]];
+          int c0 = std::abs(i - Dv), c1 = std::abs(j - Dv), c2 = std::abs(k - Dv);  // sorted, largest first
+          if (c0 < c1) std::swap(c0, c1);
+          if (c1 < c2) std::swap(c1, c2);
+          if (c0 < c1) std::swap(c0, c1);
+          grid[(static_cast<size_t>(i) * g + j) * g + k] = half_grid[(static_cast<size_t>(c0) * side + c1) * side + c2];
         }
     const VoidCount voids = count_enclosed_voids(grid, g, std::min(options.min_void_mm / cell.cell_size_mm, h));
     cell.enclosed_voids = voids.voids;
