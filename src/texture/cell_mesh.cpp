@@ -453,13 +453,14 @@ CellMesh mesh_cell(const WireNetwork& wire, const CellMeshOptions& options) {
   mesher.evaluate(offset);
   report(0.45);
 
-  // Enclosed voids: on a grid over the full cell, from the bars' distance in T by symmetry (the
-  // geometry's, without the volume correction's offset, which is a discretization correction of
-  // a fraction of the mesh spacing). Its spacing is at most half the mesh's and at most
-  // min_void_mm / 2 (up to 100 intervals across half the cell), so that whether a piece of empty space is enclosed, and how wide it is, do
-  // not depend on the mesh resolution. Distances are in cell units (the cell is 2 wide, a unit
-  // is cell_size / 2 mm): a void min_void_mm across holds a ball of radius min_void_mm / cell_size
-  // units. The field is capped at h, so a piece reaching the cap is a void whatever its width.
+  // Enclosed voids (§5.3 printability criterion 1): on a grid over the full cell, from the bars'
+  // distance in T by symmetry (the geometry's, without the volume correction's offset, which is a
+  // discretization correction of a fraction of the mesh spacing). Its spacing is at most half the
+  // mesh's and at most min_void_mm / 2 (up to 100 intervals across half the cell), so that
+  // whether a piece of empty space is enclosed, and how wide it is, do not depend on the mesh
+  // resolution. Distances are in cell units (the cell is 2 wide, a unit is cell_size / 2 mm): a
+  // void min_void_mm across holds a ball of radius min_void_mm / cell_size units. The field is
+  // capped at h, so a piece reaching the cap is a void whatever its width.
   {
     const int Dv = options.min_void_mm > 0
                        ? std::max(D, std::min(100, static_cast<int>(std::ceil(cell.cell_size_mm / options.min_void_mm))))

@@ -74,9 +74,10 @@ struct CellMesh {
   int dropped_tets = 0;      //!< cut pieces of zero volume left out (0 in practice)
   //! Snaps undone because the surface pinched there (non-manifold edge or vertex after the cut).
   int unsnapped_vertices = 0;
-  //! Bounded pieces of the tiling's empty space (they do not percolate, so powder or resin could
-  //! not leave them), found on a grid twice as fine as the mesh's; voids thinner than half a grid
-  //! spacing are not seen.
+  //! Bounded pieces of the tiling's empty space at least CellMeshOptions::min_void_mm across
+  //! (they do not percolate, so powder or resin could not leave them; §5.3 printability criterion
+  //! 1), found on a grid of the bars' distance at most min_void_mm / 2 and half the mesh spacing
+  //! fine; voids thinner than a grid spacing are not seen.
   int enclosed_voids = 0;
   //! Enclosed pieces narrower than CellMeshOptions::min_void_mm (not counted in enclosed_voids).
   int enclosed_pockets = 0;
